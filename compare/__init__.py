@@ -1,0 +1,1 @@
+"""Scenarios, the comparison harness, metrics, MCAP logging, reports and the ``bondbench`` CLI."""

@@ -1,0 +1,65 @@
+"""Loading MJCF with clear errors and stepping MuJoCo so that a diverged run can never pass as a result."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from bondbench.mjcf.errors import ModelFileError, SimulationError
+
+
+class PhysicsError(SimulationError):
+    """MuJoCo raised a warning (e.g. ``mjWARN_BADQACC``) while stepping; names the warning and the time."""
+
+
+def load_spec(path: str | Path) -> mujoco.MjSpec:
+    """Parse an MJCF file into an editable spec; a missing or malformed file raises :class:`ModelFileError`."""
+    path = Path(path)
+    if not path.is_file():
+        raise ModelFileError(f"{path}: no such MJCF file")
+    try:
+        return mujoco.MjSpec.from_file(str(path))
+    except ValueError as err:
+        raise ModelFileError(f"{path}: {_one_line(err)}") from None
+
+
+def compile_spec(spec: mujoco.MjSpec, origin: str | Path = "<spec>") -> mujoco.MjModel:
+    """Compile a spec; a compile error raises :class:`ModelFileError` naming ``origin`` and MuJoCo's reason."""
+    try:
+        model = spec.compile()
+    except ValueError as err:
+        raise ModelFileError(f"{origin}: {_one_line(err)}") from None
+    # Never let MuJoCo silently reset a diverged state: we check warnings after every step instead.
+    model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+    return model
+
+
+def load_model(path: str | Path) -> mujoco.MjModel:
+    """Load and compile an MJCF file (autoreset disabled)."""
+    return compile_spec(load_spec(path), path)
+
+
+def step(model: mujoco.MjModel, data: mujoco.MjData, nstep: int = 1, name: str = "") -> None:
+    """Advance ``nstep`` steps; raise :class:`PhysicsError` on any MuJoCo warning or non-finite state."""
+    mujoco.mj_step(model, data, nstep)
+    check(model, data, name)
+
+
+def check(model: mujoco.MjModel, data: mujoco.MjData, name: str = "") -> None:
+    """Raise :class:`PhysicsError` if MuJoCo warned since the last check, or the state is not finite."""
+    for i in range(int(mujoco.mjtWarning.mjNWARNING)):
+        info = data.warning[i]
+        if info.number > 0:
+            kind = mujoco.mjtWarning(i).name
+            info.number = 0
+            raise PhysicsError(
+                f"{name or 'model'}: MuJoCo warning {kind} (index {info.lastinfo}) at t = {data.time:.6g} s"
+            )
+    if not (np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()):
+        raise PhysicsError(f"{name or 'model'}: non-finite state at t = {data.time:.6g} s")
+
+
+def _one_line(err: Exception) -> str:
+    return " ".join(str(err).split())

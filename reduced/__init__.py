@@ -1,0 +1,1 @@
+"""Reduced bond-graph models: the bond-graph core (:mod:`.bondgraph`) and the reduced truck and loader."""
