@@ -1,0 +1,155 @@
+"""The validation suite: every built-in scenario on both models, analytical checks, one report, exit 0/1."""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from bondbench.mjcf.errors import BondbenchError
+
+from .harness import Check, Outcome, full_truck, reduced_truck, run
+from .report import paper_figures, pct, relpath, speed_table, summary_table, worst_per_scenario
+from .report import overlay as overlay_plot
+from .scenarios import Scenario, builtin, resolve
+
+QUICK = ("truck_rig_60kmh_paper", "truck_drive_60kmh_passive")
+EIGEN_TOLERANCE = 0.01  # relative, SPEC §4: natural frequencies of the two truck models within 1%
+
+
+class ReportError(BondbenchError):
+    """The report directory cannot be written."""
+
+
+def select(machines: Sequence[str] | None, names: Sequence[str] | None, quick: bool) -> list[Scenario]:
+    """The scenarios a validate call runs, in registry order."""
+    if names:
+        chosen = [s for name in names for s in resolve(name)]
+    else:
+        chosen = list(builtin().values())
+        if quick:
+            chosen = [s for s in chosen if s.name in QUICK or s.name.startswith("loader_")]
+    if machines:
+        chosen = [s for s in chosen if s.machine in machines]
+    return chosen
+
+
+def match_eigenvalues(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Relative distance of each eigenvalue in ``a`` to its nearest unused one in ``b`` (both in 1/s)."""
+    remaining = list(b)
+    errors = []
+    for lam in sorted(a, key=abs):
+        j = int(np.argmin([abs(lam - mu) for mu in remaining]))
+        errors.append(abs(lam - remaining.pop(j)) / abs(lam))
+    return np.array(errors)
+
+
+def truck_analytic() -> tuple[list[Check], str]:
+    """Natural frequencies of the two truck models (passive linearisation) must agree within 1%."""
+    red = reduced_truck().eigenvalues()
+    full = full_truck("vertical").eigenvalues()
+    scale = max(np.max(np.abs(red)), 1.0)
+    red = red[np.abs(red) > 1e-8 * scale]
+    full = full[np.abs(full) > 1e-8 * scale]
+    errors = match_eigenvalues(full, red)
+    worst = int(np.argmax(errors))
+    lam = sorted(full, key=abs)[worst]
+    check = Check("truck_eigenvalues", "eigenvalues", float(np.max(errors)), EIGEN_TOLERANCE,
+                  float(np.max(errors)), 0.0)
+    osc = sorted({round(abs(x.imag) / (2 * np.pi), 4) for x in full if abs(x.imag) > 1e-6})
+    text = (f"{len(full)} non-zero eigenvalues of the full model's linearisation (mjd_transitionFD) matched to "
+            f"the reduced model's {len(red)}: worst relative distance {pct(check.nrmse)} (at "
+            f"lambda = {lam.real:.4g}{lam.imag:+.4g}j 1/s), tolerance {pct(EIGEN_TOLERANCE)}.\n"
+            f"Damped natural frequencies of the full model (Hz): {', '.join(f'{f:g}' for f in osc)}.")
+    return [check], text
+
+
+def validate(machines: Sequence[str] | None = None, names: Sequence[str] | None = None, quick: bool = False,
+             report_dir: Path = Path("report")) -> int:
+    """Run the suite, write ``report_dir/report.md`` with plots and MCAP logs; 0 if everything passed."""
+    scenarios = select(machines, names, quick)
+    if not scenarios:
+        raise BondbenchError("no scenario matches the given --machine/--scenario")
+    logs, plots = report_dir / "logs", report_dir / "plots"
+    try:
+        logs.mkdir(parents=True, exist_ok=True)
+        plots.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise ReportError(f"{report_dir}: cannot create the report directory ({err.strerror})") from None
+    outcomes: list[Outcome] = []
+    started = time.perf_counter()
+    for i, scenario in enumerate(scenarios, start=1):
+        t0 = time.perf_counter()
+        outcome = run(scenario, log=logs / f"{scenario.name}.mcap")
+        outcomes.append(outcome)
+        if outcome.checks:
+            worst = max(outcome.checks, key=lambda c: c.nrmse / c.tolerance)
+            status = f"{'ok  ' if outcome.passed else 'FAIL'} worst {worst.signal} {pct(worst.nrmse)}"
+        else:
+            worst_m = max(outcome.metrics, key=lambda m: m.nrmse)
+            status = f"finding: worst {worst_m.signal} {pct(worst_m.nrmse)}"
+        print(f"[{i}/{len(scenarios)}] {scenario.name:36s} {status}  ({time.perf_counter() - t0:.1f} s)",
+              flush=True)
+    analytic: list[Check] = []
+    notes: list[str] = []
+    if any(s.machine == "truck" for s in scenarios):
+        checks, text = truck_analytic()
+        analytic += checks
+        notes.append(text)
+    all_checks = [c for o in outcomes for c in o.checks] + analytic
+    failed = [c for c in all_checks if not c.passed]
+    write_report(report_dir, outcomes, analytic, notes, time.perf_counter() - started)
+    print()
+    print(worst_per_scenario(outcomes))
+    for c in analytic:
+        print(f"{c.scenario}: {pct(c.nrmse)} <= {pct(c.tolerance)}: {'ok' if c.passed else 'FAIL'}")
+    print(f"\n{len(all_checks) - len(failed)} of {len(all_checks)} checks passed; report: {report_dir / 'report.md'}")
+    for c in failed:
+        print(f"FAIL {c.scenario} {c.signal}: NRMSE {pct(c.nrmse)} > {pct(c.tolerance)}, worst miss "
+              f"{c.peak_error:.3g} at t = {c.worst_t:.3f} s", file=sys.stderr)
+    return 1 if failed else 0
+
+
+DRIVE_NOTE = """The drive-over scenarios run the full model with the tyres touching a half-sine bump through contact
+while the road under the fixed truck moves at V; the reduced model keeps the paper's point-follower road
+(the road height at one point under each tyre). A tyre of 0.6 m radius rolling over a 1 m bump touches it
+before and after the point follower would and rounds off the profile (geometric enveloping), and the contact
+tyre can lose contact where the linear spring would pull. The NRMSE of these rows is the cost of the
+point-follower simplification, not a defect of either model: it is reported, never checked."""
+
+
+def write_report(out: Path, outcomes: Sequence[Outcome], analytic: Sequence[Check], notes: Sequence[str],
+                 wall: float) -> Path:
+    """``out/report.md`` with the summary, speed and check tables, paper figures and overlay plots."""
+    plots = out / "plots"
+    lines = ["# bondbench validation report", ""]
+    checks = [c for o in outcomes for c in o.checks] + list(analytic)
+    failed = sum(not c.passed for c in checks)
+    lines += [f"{len(outcomes)} scenarios, {len(checks)} checks, {failed} failed; suite wall time {wall:.0f} s.",
+              "", "## Summary (worst signal of each scenario)", "", worst_per_scenario(outcomes), ""]
+    if analytic:
+        lines += ["## Analytical checks", "", summary_table(analytic), ""] + [f"{n}\n" for n in notes]
+    lines += ["## Speed (measured in the same run)", "",
+              "RTF: simulated seconds per wall-clock second of the model's own integration loop.", "",
+              speed_table(outcomes), ""]
+    figures = paper_figures(outcomes, plots)
+    if figures:
+        lines += ["## The paper's figures, both models", ""]
+        lines += [f"![{title}]({relpath(p, out)})\n" for title, p in figures]
+    if any(not o.scenario.checked for o in outcomes):
+        lines += ["## Drive-over: what the point-follower road costs", "", DRIVE_NOTE, ""]
+    lines += ["## Every check", "", summary_table([c for o in outcomes for c in o.checks]), "",
+              "## Overlays", ""]
+    for o in outcomes:
+        signals = [t.signal for t in o.scenario.tolerances] or [m.signal for m in o.metrics][:12]
+        if len(o.results) < 2:
+            continue
+        path = overlay_plot(o, signals, plots / f"{o.scenario.name}.png")
+        lines += [f"### {o.scenario.name}", "", o.scenario.description, "", f"![{o.scenario.name}]({relpath(path, out)})",
+                  "", f"Log: `{relpath(o.log_path, out) if o.log_path else '-'}`", ""]
+    path = out / "report.md"
+    path.write_text("\n".join(lines), encoding="utf-8")
+    return path
