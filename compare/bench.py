@@ -60,41 +60,80 @@ def bench(machine: str = "truck", repeat: int = 3) -> int:
     model = reduced_truck()
 
     def run_reduced():
-        return model.simulate(inputs, scenario.duration, control=scenario.control, sample_rate=scenario.sample_rate)
+        return model.simulate(
+            inputs, scenario.duration, control=scenario.control, sample_rate=scenario.sample_rate
+        )
 
     ref = best_of(repeat, run_reduced)
     counts = model.counts()
-    rows = [Row("reduced bond graph (rk4, %.2g ms)" % (1e3 * ref.stats.timestep_s), ref.stats.wall_time_s,
-                scenario.duration / ref.stats.wall_time_s, 0.0, "-", "reference for this table")]
+    rows = [
+        Row(
+            "reduced bond graph (rk4, %.2g ms)" % (1e3 * ref.stats.timestep_s),
+            ref.stats.wall_time_s,
+            scenario.duration / ref.stats.wall_time_s,
+            0.0,
+            "-",
+            "reference for this table",
+        )
+    ]
     default = full_truck("vertical")
     default_key = (default.integrator_name, default.timestep)
     for integrator, dt in TRUCK_SETTINGS:
-        label = f"MuJoCo {integrator} {1e3 * dt:g} ms" + (" (default)" if (integrator, dt) == default_key else "")
+        label = f"MuJoCo {integrator} {1e3 * dt:g} ms" + (
+            " (default)" if (integrator, dt) == default_key else ""
+        )
         full = full_truck("vertical", integrator=integrator, timestep=dt)
         try:
-            res = best_of(repeat, lambda f=full: f.simulate(inputs, scenario.duration, control=scenario.control,
-                                                          sample_rate=scenario.sample_rate))
+            res = best_of(
+                repeat,
+                lambda f=full: f.simulate(
+                    inputs, scenario.duration, control=scenario.control, sample_rate=scenario.sample_rate
+                ),
+            )
         except SimulationError as err:
             rows.append(Row(label, float("nan"), float("nan"), float("inf"), "-", f"diverged: {err}"))
             continue
         worst = max(
-            (compare_signal(t.signal, res.t, res.signals[t.signal],
-                            resample(ref.t, ref.signals[t.signal], res.t), t.floor) for t in scenario.tolerances),
+            (
+                compare_signal(
+                    t.signal,
+                    res.t,
+                    res.signals[t.signal],
+                    resample(ref.t, ref.signals[t.signal], res.t),
+                    t.floor,
+                )
+                for t in scenario.tolerances
+            ),
             key=lambda m: m.nrmse,
         )
-        rows.append(Row(label, res.stats.wall_time_s, scenario.duration / res.stats.wall_time_s, worst.nrmse,
-                        worst.signal))
-    print(f"bench truck: scenario {TRUCK_SCENARIO} ({scenario.duration:g} s simulated), best of {repeat} warm runs")
+        rows.append(
+            Row(
+                label,
+                res.stats.wall_time_s,
+                scenario.duration / res.stats.wall_time_s,
+                worst.nrmse,
+                worst.signal,
+            )
+        )
+    print(
+        f"bench truck: scenario {TRUCK_SCENARIO} ({scenario.duration:g} s simulated), best of {repeat} warm runs"
+    )
     print("reduced model: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
     print("full model:    " + ", ".join(f"{k} {v}" for k, v in default.counts().items()))
-    print(f"\n{'model / setting':40s} {'wall (s)':>9s} {'RTF':>8s} {'vs reduced':>9s}  worst NRMSE vs reduced")
+    print(
+        f"\n{'model / setting':40s} {'wall (s)':>9s} {'RTF':>8s} {'vs reduced':>9s}  worst NRMSE vs reduced"
+    )
     for r in rows:
         speed = ref.stats.wall_time_s and r.wall_s / ref.stats.wall_time_s
-        print(f"{r.label:40s} {r.wall_s:9.4f} {r.rtf:8.0f} {speed:8.1f}x  "
-              f"{pct(r.worst_nrmse) if np.isfinite(r.worst_nrmse) else '-':>8s} {r.worst_signal} {r.note}")
+        print(
+            f"{r.label:40s} {r.wall_s:9.4f} {r.rtf:8.0f} {speed:8.1f}x  "
+            f"{pct(r.worst_nrmse) if np.isfinite(r.worst_nrmse) else '-':>8s} {r.worst_signal} {r.note}"
+        )
     ok = [r for r in rows[1:] if r.worst_nrmse <= AGREEMENT]
     if ok:
         fastest = max(ok, key=lambda r: r.rtf)
-        print(f"\nfastest full-model setting within {pct(AGREEMENT)}: {fastest.label} "
-              f"({fastest.rtf:.0f}x real time; reduced is {fastest.wall_s / ref.stats.wall_time_s:.0f}x faster)")
+        print(
+            f"\nfastest full-model setting within {pct(AGREEMENT)}: {fastest.label} "
+            f"({fastest.rtf:.0f}x real time; reduced is {fastest.wall_s / ref.stats.wall_time_s:.0f}x faster)"
+        )
     return 0

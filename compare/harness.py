@@ -11,7 +11,6 @@ from importlib import metadata
 from pathlib import Path
 
 import mujoco
-import numpy as np
 
 from bondbench.mjcf import model_path
 from bondbench.mjcf.names import WHEELS
@@ -67,7 +66,9 @@ class Outcome:
                 "rhs_calls": result.stats.rhs_calls,
             }
         if set(MODELS) <= set(out):
-            out["ratio"] = {"speedup": out["fullbody"]["wall_time_s"] / max(out["reduced"]["wall_time_s"], 1e-12)}
+            out["ratio"] = {
+                "speedup": out["fullbody"]["wall_time_s"] / max(out["reduced"]["wall_time_s"], 1e-12)
+            }
         return out
 
 
@@ -97,23 +98,29 @@ def truck_wheel_x(path: str | None = None) -> dict[str, float]:
     return {w: float(data.site(f"tyre_contact_{w}").xpos[0]) for w in WHEELS}
 
 
-def run_truck(scenario: Scenario, models: tuple[str, ...] = MODELS, full_options: dict | None = None
-              ) -> Outcome:
+def run_truck(
+    scenario: Scenario, models: tuple[str, ...] = MODELS, full_options: dict | None = None
+) -> Outcome:
     """Run the truck models on ``scenario``; the full model's integrator/timestep may be overridden."""
     inputs = scenario.truck_inputs(truck_wheel_x())
     results: dict[str, SimResult] = {}
     counts: dict[str, dict[str, int]] = {}
     if "reduced" in models:
         model = reduced_truck()
-        results["reduced"] = model.simulate(inputs, scenario.duration, control=scenario.control,
-                                            sample_rate=scenario.sample_rate)
+        results["reduced"] = model.simulate(
+            inputs, scenario.duration, control=scenario.control, sample_rate=scenario.sample_rate
+        )
         counts["reduced"] = model.counts()
     if "fullbody" in models:
         model = full_truck(scenario.rig, **(full_options or {}))
         bump = {"height": scenario.bump_height, "length": scenario.bump_length, "speed": scenario.speed}
-        results["fullbody"] = model.simulate(inputs, scenario.duration, control=scenario.control,
-                                             sample_rate=scenario.sample_rate,
-                                             bump=bump if scenario.rig == "drive" else None)
+        results["fullbody"] = model.simulate(
+            inputs,
+            scenario.duration,
+            control=scenario.control,
+            sample_rate=scenario.sample_rate,
+            bump=bump if scenario.rig == "drive" else None,
+        )
         counts["fullbody"] = model.counts()
     outcome = Outcome(scenario, results, counts=counts)
     if set(MODELS) <= set(results):
@@ -121,8 +128,12 @@ def run_truck(scenario: Scenario, models: tuple[str, ...] = MODELS, full_options
     return outcome
 
 
-def run(scenario: Scenario, models: tuple[str, ...] = MODELS, log: Path | None = None,
-        full_options: dict | None = None) -> Outcome:
+def run(
+    scenario: Scenario,
+    models: tuple[str, ...] = MODELS,
+    log: Path | None = None,
+    full_options: dict | None = None,
+) -> Outcome:
     """Run ``scenario`` on the chosen models, compare them and (if ``log``) write one MCAP file."""
     if scenario.machine == "truck":
         outcome = run_truck(scenario, models, full_options)
@@ -154,8 +165,9 @@ def compare(outcome: Outcome) -> None:
         return
     for tol in outcome.scenario.tolerances:
         m = by_name[tol.signal]
-        outcome.checks.append(Check(outcome.scenario.name, tol.signal, m.nrmse, tol.nrmse, m.peak_error,
-                                    m.worst_t))
+        outcome.checks.append(
+            Check(outcome.scenario.name, tol.signal, m.nrmse, tol.nrmse, m.peak_error, m.worst_t)
+        )
 
 
 # ---- MCAP ------------------------------------------------------------------------------------------------

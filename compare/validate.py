@@ -12,8 +12,8 @@ import numpy as np
 from bondbench.mjcf.errors import BondbenchError
 
 from .harness import Check, Outcome, full_truck, reduced_truck, run
-from .report import paper_figures, pct, relpath, speed_table, summary_table, worst_per_scenario
 from .report import overlay as overlay_plot
+from .report import paper_figures, pct, relpath, speed_table, summary_table, worst_per_scenario
 from .scenarios import Scenario, builtin, resolve
 
 QUICK = ("truck_rig_60kmh_paper", "truck_drive_60kmh_passive")
@@ -57,18 +57,25 @@ def truck_analytic() -> tuple[list[Check], str]:
     errors = match_eigenvalues(full, red)
     worst = int(np.argmax(errors))
     lam = sorted(full, key=abs)[worst]
-    check = Check("truck_eigenvalues", "eigenvalues", float(np.max(errors)), EIGEN_TOLERANCE,
-                  float(np.max(errors)), 0.0)
+    check = Check(
+        "truck_eigenvalues", "eigenvalues", float(np.max(errors)), EIGEN_TOLERANCE, float(np.max(errors)), 0.0
+    )
     osc = sorted({round(abs(x.imag) / (2 * np.pi), 4) for x in full if abs(x.imag) > 1e-6})
-    text = (f"{len(full)} non-zero eigenvalues of the full model's linearisation (mjd_transitionFD) matched to "
-            f"the reduced model's {len(red)}: worst relative distance {pct(check.nrmse)} (at "
-            f"lambda = {lam.real:.4g}{lam.imag:+.4g}j 1/s), tolerance {pct(EIGEN_TOLERANCE)}.\n"
-            f"Damped natural frequencies of the full model (Hz): {', '.join(f'{f:g}' for f in osc)}.")
+    text = (
+        f"{len(full)} non-zero eigenvalues of the full model's linearisation (mjd_transitionFD) matched to "
+        f"the reduced model's {len(red)}: worst relative distance {pct(check.nrmse)} (at "
+        f"lambda = {lam.real:.4g}{lam.imag:+.4g}j 1/s), tolerance {pct(EIGEN_TOLERANCE)}.\n"
+        f"Damped natural frequencies of the full model (Hz): {', '.join(f'{f:g}' for f in osc)}."
+    )
     return [check], text
 
 
-def validate(machines: Sequence[str] | None = None, names: Sequence[str] | None = None, quick: bool = False,
-             report_dir: Path = Path("report")) -> int:
+def validate(
+    machines: Sequence[str] | None = None,
+    names: Sequence[str] | None = None,
+    quick: bool = False,
+    report_dir: Path = Path("report"),
+) -> int:
     """Run the suite, write ``report_dir/report.md`` with plots and MCAP logs; 0 if everything passed."""
     scenarios = select(machines, names, quick)
     if not scenarios:
@@ -91,8 +98,10 @@ def validate(machines: Sequence[str] | None = None, names: Sequence[str] | None 
         else:
             worst_m = max(outcome.metrics, key=lambda m: m.nrmse)
             status = f"finding: worst {worst_m.signal} {pct(worst_m.nrmse)}"
-        print(f"[{i}/{len(scenarios)}] {scenario.name:36s} {status}  ({time.perf_counter() - t0:.1f} s)",
-              flush=True)
+        print(
+            f"[{i}/{len(scenarios)}] {scenario.name:36s} {status}  ({time.perf_counter() - t0:.1f} s)",
+            flush=True,
+        )
     analytic: list[Check] = []
     notes: list[str] = []
     if any(s.machine == "truck" for s in scenarios):
@@ -106,10 +115,15 @@ def validate(machines: Sequence[str] | None = None, names: Sequence[str] | None 
     print(worst_per_scenario(outcomes))
     for c in analytic:
         print(f"{c.scenario}: {pct(c.nrmse)} <= {pct(c.tolerance)}: {'ok' if c.passed else 'FAIL'}")
-    print(f"\n{len(all_checks) - len(failed)} of {len(all_checks)} checks passed; report: {report_dir / 'report.md'}")
+    print(
+        f"\n{len(all_checks) - len(failed)} of {len(all_checks)} checks passed; report: {report_dir / 'report.md'}"
+    )
     for c in failed:
-        print(f"FAIL {c.scenario} {c.signal}: NRMSE {pct(c.nrmse)} > {pct(c.tolerance)}, worst miss "
-              f"{c.peak_error:.3g} at t = {c.worst_t:.3f} s", file=sys.stderr)
+        print(
+            f"FAIL {c.scenario} {c.signal}: NRMSE {pct(c.nrmse)} > {pct(c.tolerance)}, worst miss "
+            f"{c.peak_error:.3g} at t = {c.worst_t:.3f} s",
+            file=sys.stderr,
+        )
     return 1 if failed else 0
 
 
@@ -121,35 +135,61 @@ tyre can lose contact where the linear spring would pull. The NRMSE of these row
 point-follower simplification, not a defect of either model: it is reported, never checked."""
 
 
-def write_report(out: Path, outcomes: Sequence[Outcome], analytic: Sequence[Check], notes: Sequence[str],
-                 wall: float) -> Path:
+def write_report(
+    out: Path, outcomes: Sequence[Outcome], analytic: Sequence[Check], notes: Sequence[str], wall: float
+) -> Path:
     """``out/report.md`` with the summary, speed and check tables, paper figures and overlay plots."""
     plots = out / "plots"
     lines = ["# bondbench validation report", ""]
     checks = [c for o in outcomes for c in o.checks] + list(analytic)
     failed = sum(not c.passed for c in checks)
-    lines += [f"{len(outcomes)} scenarios, {len(checks)} checks, {failed} failed; suite wall time {wall:.0f} s.",
-              "", "## Summary (worst signal of each scenario)", "", worst_per_scenario(outcomes), ""]
+    lines += [
+        f"{len(outcomes)} scenarios, {len(checks)} checks, {failed} failed; suite wall time {wall:.0f} s.",
+        "",
+        "## Summary (worst signal of each scenario)",
+        "",
+        worst_per_scenario(outcomes),
+        "",
+    ]
     if analytic:
         lines += ["## Analytical checks", "", summary_table(analytic), ""] + [f"{n}\n" for n in notes]
-    lines += ["## Speed (measured in the same run)", "",
-              "RTF: simulated seconds per wall-clock second of the model's own integration loop.", "",
-              speed_table(outcomes), ""]
+    lines += [
+        "## Speed (measured in the same run)",
+        "",
+        "RTF: simulated seconds per wall-clock second of the model's own integration loop.",
+        "",
+        speed_table(outcomes),
+        "",
+    ]
     figures = paper_figures(outcomes, plots)
     if figures:
         lines += ["## The paper's figures, both models", ""]
         lines += [f"![{title}]({relpath(p, out)})\n" for title, p in figures]
     if any(not o.scenario.checked for o in outcomes):
         lines += ["## Drive-over: what the point-follower road costs", "", DRIVE_NOTE, ""]
-    lines += ["## Every check", "", summary_table([c for o in outcomes for c in o.checks]), "",
-              "## Overlays", ""]
+    lines += [
+        "## Every check",
+        "",
+        summary_table([c for o in outcomes for c in o.checks]),
+        "",
+        "## Overlays",
+        "",
+    ]
     for o in outcomes:
         signals = [t.signal for t in o.scenario.tolerances] or [m.signal for m in o.metrics][:12]
         if len(o.results) < 2:
             continue
         path = overlay_plot(o, signals, plots / f"{o.scenario.name}.png")
-        lines += [f"### {o.scenario.name}", "", o.scenario.description, "", f"![{o.scenario.name}]({relpath(path, out)})",
-                  "", f"Log: `{relpath(o.log_path, out) if o.log_path else '-'}`", ""]
+        lines += [
+            f"### {o.scenario.name}",
+            "",
+            o.scenario.description,
+            "",
+            f"![{o.scenario.name}]({relpath(path, out)})",
+            "",
+            f"Log: `{relpath(o.log_path, out) if o.log_path else '-'}`",
+            "",
+        ]
     path = out / "report.md"
     path.write_text("\n".join(lines), encoding="utf-8")
     return path

@@ -1,0 +1,102 @@
+"""Loader scenarios: operator-input schedules, bumps placed under chosen wheels, and the loader runs."""
+
+from __future__ import annotations
+
+from functools import cache
+
+import mujoco
+import numpy as np
+
+from bondbench.mjcf import model_path
+from bondbench.mjcf.names import WHEELS
+
+from .scenarios import Inputs, Scenario, ScenarioError
+
+LEVERS = ("steer", "speed", "lift_lever", "tilt_lever")
+LIMITS = {"steer": (-0.8, 0.8), "speed": (-5.0, 5.0), "lift_lever": (-1.0, 1.0), "tilt_lever": (-1.0, 1.0)}
+
+
+def schedule(scenario: Scenario, key: str):
+    """A scalar or a piecewise-linear ``[[t, value], ...]`` schedule from the scenario, checked."""
+    value = scenario.loader.get(key, 0.0)
+    low, high = LIMITS[key]
+    where = f"{scenario.source}: scenario {scenario.name}: key '{key}'"
+    if isinstance(value, int | float) and not isinstance(value, bool):
+        points = np.array([[0.0, float(value)]])
+    else:
+        try:
+            points = np.array(value, dtype=float).reshape(-1, 2)
+        except (TypeError, ValueError):
+            raise ScenarioError(f"{where}: must be a number or a list of [time, value] pairs") from None
+        if points.size == 0 or np.any(np.diff(points[:, 0]) < 0):
+            raise ScenarioError(f"{where}: schedule times must be non-empty and non-decreasing")
+    if not np.all(np.isfinite(points)) or np.any(points[:, 1] < low) or np.any(points[:, 1] > high):
+        raise ScenarioError(f"{where}: values must lie in [{low:g}, {high:g}]")
+    return points
+
+
+def loader_inputs(scenario: Scenario) -> Inputs:
+    """Vectorised operator inputs (names of mjcf/names.py LOADER_INPUTS) from the scenario's schedules."""
+    tables = {key: schedule(scenario, key) for key in LEVERS}
+    unload_time = scenario.loader.get("unload_time")
+    if unload_time is not None and (
+        isinstance(unload_time, bool) or not isinstance(unload_time, int | float) or unload_time < 0
+    ):
+        raise ScenarioError(
+            f"{scenario.source}: scenario {scenario.name}: key 'unload_time' must be a "
+            f"time >= 0 (s), got {unload_time!r}"
+        )
+
+    def inputs(t: np.ndarray) -> dict[str, np.ndarray]:
+        t = np.asarray(t, dtype=float)
+        out = {key: np.interp(t, tab[:, 0], tab[:, 1]) for key, tab in tables.items()}
+        out["unload"] = (t >= unload_time).astype(float) if unload_time is not None else np.zeros_like(t)
+        return out
+
+    return inputs
+
+
+@cache
+def wheel_positions(path: str | None = None) -> dict[str, tuple[float, float]]:
+    """World (x, y) of each wheel centre at the home pose, from the compiled loader MJCF (m)."""
+    model = mujoco.MjModel.from_xml_path(str(path or model_path("loader", "scene.xml")))
+    data = mujoco.MjData(model)
+    mujoco.mj_resetDataKeyframe(model, data, model.keyframe("home").id)
+    mujoco.mj_kinematics(model, data)
+    return {
+        w: (float(data.site(f"wheel_{w}").xpos[0]), float(data.site(f"wheel_{w}").xpos[1])) for w in WHEELS
+    }
+
+
+def bumps(scenario: Scenario, path: str | None = None) -> tuple:
+    """The scenario's bumps as :class:`bondbench.mjcf.terrain.Bump`, placed ``ahead`` m in front of a wheel."""
+    from bondbench.mjcf.terrain import Bump
+
+    out = []
+    for i, spec in enumerate(scenario.loader.get("bumps", [])):
+        where = f"{scenario.source}: scenario {scenario.name}: bumps[{i}]"
+        allowed = {"wheel", "ahead", "length", "width", "height", "shape", "x", "y"}
+        unknown = set(spec) - allowed
+        if unknown:
+            raise ScenarioError(f"{where}: unknown key(s) {', '.join(sorted(unknown))}")
+        if "wheel" in spec:
+            if spec["wheel"] not in WHEELS:
+                raise ScenarioError(f"{where}: key 'wheel' must be one of {', '.join(WHEELS)}")
+            wx, wy = wheel_positions(path)[spec["wheel"]]
+            x, y = wx + float(spec.get("ahead", 0.0)), wy
+        else:
+            x, y = float(spec.get("x", 0.0)), float(spec.get("y", 0.0))
+        try:
+            out.append(
+                Bump(
+                    x=x,
+                    y=y,
+                    length=float(spec["length"]),
+                    width=float(spec["width"]),
+                    height=float(spec["height"]),
+                    shape=str(spec.get("shape", "block")),
+                )
+            )
+        except (KeyError, ValueError) as err:
+            raise ScenarioError(f"{where}: {err}") from None
+    return tuple(out)
