@@ -204,9 +204,7 @@ def color(rgba: Sequence[float]) -> dict:
     return {"r": float(rgba[0]), "g": float(rgba[1]), "b": float(rgba[2]), "a": float(rgba[3])}
 
 
-def frame_transform(
-    t_ns: int, parent: str, child: str, pos: Sequence[float], q_wxyz: Sequence[float]
-) -> dict:
+def frame_transform(t_ns: int, parent: str, child: str, pos: Sequence[float], q_wxyz: Sequence[float]) -> dict:
     """One ``foxglove.FrameTransform``: the child frame's origin ``pos`` (m) and orientation in the parent."""
     return {
         "timestamp": stamp(t_ns),
@@ -222,9 +220,7 @@ def cube(pos: Sequence[float], q_wxyz: Sequence[float], size: Sequence[float], r
     return {"pose": pose(pos, q_wxyz), "size": vector3(size), "color": color(rgba)}
 
 
-def sphere(
-    pos: Sequence[float], q_wxyz: Sequence[float], size: Sequence[float], rgba: Sequence[float]
-) -> dict:
+def sphere(pos: Sequence[float], q_wxyz: Sequence[float], size: Sequence[float], rgba: Sequence[float]) -> dict:
     """A ``SpherePrimitive``; ``size`` is the diameter along each axis (m)."""
     return {"pose": pose(pos, q_wxyz), "size": vector3(size), "color": color(rgba)}
 

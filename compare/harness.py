@@ -98,11 +98,20 @@ def truck_wheel_x(path: str | None = None) -> dict[str, float]:
     return {w: float(data.site(f"tyre_contact_{w}").xpos[0]) for w in WHEELS}
 
 
+def scenario_inputs(scenario: Scenario):
+    """The vectorised input function both models of the scenario's machine receive."""
+    if scenario.machine == "truck":
+        return scenario.truck_inputs(truck_wheel_x())
+    from .loader_runs import loader_inputs
+
+    return loader_inputs(scenario)
+
+
 def run_truck(
     scenario: Scenario, models: tuple[str, ...] = MODELS, full_options: dict | None = None
 ) -> Outcome:
     """Run the truck models on ``scenario``; the full model's integrator/timestep may be overridden."""
-    inputs = scenario.truck_inputs(truck_wheel_x())
+    inputs = scenario_inputs(scenario)
     results: dict[str, SimResult] = {}
     counts: dict[str, dict[str, int]] = {}
     if "reduced" in models:
@@ -207,8 +216,7 @@ def write_log(outcome: Outcome, path: Path) -> None:
     any_result = next(iter(outcome.results.values()))
     with RunLog(path, scenario.machine, meta) as log:
         t = any_result.t
-        if scenario.machine == "truck":
-            log.write_inputs(t, scenario.truck_inputs(truck_wheel_x())(t))
+        log.write_inputs(t, scenario_inputs(scenario)(t))
         for result in outcome.results.values():
             log.write_signals(result)
         model = mujoco.MjModel.from_xml_path(str(model_path(scenario.machine, f"{scenario.machine}.xml")))

@@ -20,15 +20,16 @@ from pathlib import Path
 
 import numpy as np
 import zstandard
+from mcap.exceptions import EndOfFile, McapError
+from mcap.records import Channel, Message, Metadata, Schema
+from mcap.stream_reader import StreamReader
+from mcap.writer import MCAP0_MAGIC as MAGIC
+
 from bondbench.compare.mcaplog import INPUTS_TOPIC, columns, signals_topic
 from bondbench.compare.metrics import SignalMetrics, compare_signal, resample
 from bondbench.compare.scenarios import floor_for
 from bondbench.mjcf.errors import BondbenchError
 from bondbench.mjcf.names import SIGNALS
-from mcap.exceptions import EndOfFile, McapError
-from mcap.records import Channel, Message, Metadata, Schema
-from mcap.stream_reader import StreamReader
-from mcap.writer import MCAP0_MAGIC as MAGIC
 
 REFERENCE, REDUCED = "fullbody", "reduced"
 UNITS = {s.name: s.unit for signals in SIGNALS.values() for s in signals}
@@ -205,7 +206,7 @@ def print_summary(log: LogContents) -> None:
         print(f"{'channel':<{width}}  {'schema':<{swidth}}  {'messages':>8}  {'rate Hz':>9}  time range (s)")
     for c in log.channels.values():
         span = f"{c.first_ns * 1e-9:.6g} .. {c.last_ns * 1e-9:.6g}"
-        rate = f"{c.rate_hz:.4g}" if c.count > 1 and c.last_ns > c.first_ns else "-"
+        rate = "-" if np.isnan(c.rate_hz) else f"{c.rate_hz:.4g}"
         print(f"{c.topic:<{width}}  {c.schema:<{swidth}}  {c.count:>8}  {rate:>9}  {span}")
     for name, values in log.metadata.items():
         print(f"metadata {name}:")
@@ -229,9 +230,7 @@ def print_diff(log: LogContents) -> None:
     """Reduced against fullbody for every shared signal."""
     reduced, reference = log.signals(REDUCED), log.signals(REFERENCE)
     if "t" not in reduced or "t" not in reference:
-        raise InspectError(
-            f"{log.path}: --diff needs both {signals_topic(REDUCED)} and {signals_topic(REFERENCE)}"
-        )
+        raise InspectError(f"{log.path}: --diff needs both {signals_topic(REDUCED)} and {signals_topic(REFERENCE)}")
     print(f"{'signal':<16} {'unit':<4} {'rmse':>11} {'nrmse':>9} {'max |err|':>11} {'at t (s)':>9}")
     for d in diff(reduced, reference):
         unit = UNITS.get(d.signal, "")
@@ -274,9 +273,7 @@ def plot(log: LogContents, names: list[str], out: Path) -> None:
     for ax, name in zip(axes, names, strict=True):
         for model, signals in data.items():
             if name in signals:
-                ax.plot(
-                    signals["t"], signals[name], label=model, lw=1.2, ls="--" if model == REDUCED else "-"
-                )
+                ax.plot(signals["t"], signals[name], label=model, lw=1.2, ls="--" if model == REDUCED else "-")
         ax.set_ylabel(f"{name} ({UNITS.get(name, '?')})")
         ax.grid(True, alpha=0.3)
         ax.legend(loc="best", fontsize=8)

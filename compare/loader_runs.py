@@ -100,3 +100,35 @@ def bumps(scenario: Scenario, path: str | None = None) -> tuple:
         except (KeyError, ValueError) as err:
             raise ScenarioError(f"{where}: {err}") from None
     return tuple(out)
+
+
+@cache
+def reduced_loader(path: str | None = None, bump_set: tuple = ()):
+    from bondbench.reduced.loader import ReducedLoader
+
+    return ReducedLoader.from_mjcf(path, bumps=bump_set)
+
+
+@cache
+def full_loader(path: str | None = None, bump_set: tuple = (), timestep: float | None = None):
+    from bondbench.fullbody.loader import FullLoader
+
+    return FullLoader.from_mjcf(path, timestep=timestep, bumps=bump_set)
+
+
+def run_loader(scenario: Scenario, models: tuple[str, ...], mjcf: str | None = None):
+    """Both loader models on ``scenario`` (the full model is the reference)."""
+    from .harness import MODELS, Outcome, compare
+
+    inputs = loader_inputs(scenario)
+    bump_set = bumps(scenario, mjcf)
+    results, counts = {}, {}
+    for name, factory in (("reduced", reduced_loader), ("fullbody", full_loader)):
+        if name in models:
+            model = factory(mjcf, bump_set)
+            results[name] = model.simulate(inputs, scenario.duration, sample_rate=scenario.sample_rate)
+            counts[name] = model.counts()
+    outcome = Outcome(scenario, results, counts=counts)
+    if set(MODELS) <= set(results):
+        compare(outcome)
+    return outcome

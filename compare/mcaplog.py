@@ -27,13 +27,14 @@ from typing import IO
 
 import mujoco
 import numpy as np
+from mcap.exceptions import McapError
+from mcap.reader import make_reader
+from mcap.writer import CompressionType, Writer
+
 from bondbench.compare import foxglove
 from bondbench.mjcf.errors import BondbenchError
 from bondbench.mjcf.names import INPUTS, SIGNALS
 from bondbench.mjcf.results import SimResult
-from mcap.exceptions import McapError
-from mcap.reader import make_reader
-from mcap.writer import CompressionType, Writer
 
 CHUNK_SIZE = 4096  # bytes of uncompressed messages per chunk: what a killed writer can lose at most
 INPUTS_TOPIC = "/inputs"
@@ -55,9 +56,7 @@ def signals_topic(model: str) -> str:
 
 def signals_schema(machine: str) -> dict:
     """JSON schema of one signal sample of ``machine``: every signal a number, described with its unit."""
-    props = {
-        s.name: {"type": "number", "description": f"{s.description} ({s.unit})"} for s in SIGNALS[machine]
-    }
+    props = {s.name: {"type": "number", "description": f"{s.description} ({s.unit})"} for s in SIGNALS[machine]}
     return {
         "title": f"bondbench.{machine.capitalize()}Signals",
         "description": f"One sample of the {machine} signals (the same for the reduced and full-body model)",
@@ -138,9 +137,7 @@ class RunLog:
         for record, values in metadata.items():
             for key, value in values.items():
                 if not isinstance(value, str):
-                    raise LogError(
-                        f"{path}: metadata {record}.{key} must be a str, got {type(value).__name__}"
-                    )
+                    raise LogError(f"{path}: metadata {record}.{key} must be a str, got {type(value).__name__}")
         self.path = Path(path)
         self.machine = machine
         self._signal_names = {s.name for s in SIGNALS[machine]}
@@ -161,9 +158,7 @@ class RunLog:
     def __enter__(self) -> RunLog:
         return self
 
-    def __exit__(
-        self, kind: type[BaseException] | None, error: BaseException | None, tb: TracebackType | None
-    ) -> None:
+    def __exit__(self, kind: type[BaseException] | None, error: BaseException | None, tb: TracebackType | None) -> None:
         self.close(error)
 
     def close(self, error: BaseException | None = None) -> None:
@@ -184,9 +179,7 @@ class RunLog:
             raise LogError(f"{self.path}: model name {result.model!r} is not usable in a channel name")
         unknown = sorted(set(result.signals) - self._signal_names)
         if unknown:
-            raise LogError(
-                f"{self.path}: {result.model} signal {unknown[0]!r} is not a {self.machine} signal"
-            )
+            raise LogError(f"{self.path}: {result.model} signal {unknown[0]!r} is not a {self.machine} signal")
         schema = signals_schema(self.machine)
         self._write_samples(signals_topic(result.model), schema, result.t, result.signals, result.model)
 
@@ -199,8 +192,11 @@ class RunLog:
 
     def write_metrics(self, metrics: dict) -> None:
         """The run's metrics as one JSON message on ``/metrics`` at t = 0 (non-finite numbers become null)."""
-        channel = self._channel(METRICS_TOPIC, METRICS_SCHEMA)
-        self._add(channel, 0, json.dumps(_json(metrics)))
+        try:
+            text = json.dumps(_json(metrics))
+        except TypeError as err:
+            raise LogError(f"{self.path}: metrics are not JSON-serialisable ({err})") from None
+        self._add(self._channel(METRICS_TOPIC, METRICS_SCHEMA), 0, text)
 
     def write_scene(self, model: mujoco.MjModel, result: SimResult, offset_y: float = 0.0) -> None:
         """``/scene`` entities for the bodies in ``result.poses`` and their ``/tf`` frames at every sample.
@@ -213,9 +209,7 @@ class RunLog:
         for name, poses in result.poses.items():
             body = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
             if body < 0:
-                raise LogError(
-                    f"{self.path}: {result.model} pose of body {name!r}, which the MJCF does not have"
-                )
+                raise LogError(f"{self.path}: {result.model} pose of body {name!r}, which the MJCF does not have")
             poses = np.asarray(poses, dtype=float)
             if poses.shape != (len(times), 7):
                 raise LogError(
@@ -223,7 +217,7 @@ class RunLog:
                     f"expected ({len(times)}, 7)"
                 )
             bodies.append((f"{result.model}/{name}", body, poses + np.array([0, offset_y, 0, 0, 0, 0, 0])))
-        if not bodies:
+        if not bodies or not times:
             return
         tags = {"model": result.model, "machine": self.machine}
         entities = [foxglove.body_entity(model, body, times[0], frame, tags) for frame, body, _ in bodies]
@@ -232,8 +226,7 @@ class RunLog:
         tf = self._channel(TF_TOPIC, foxglove.FRAME_TRANSFORMS_SCHEMA)
         for i, t_ns in enumerate(times):
             transforms = [
-                foxglove.frame_transform(t_ns, WORLD_FRAME, frame, p[i, :3], p[i, 3:])
-                for frame, _, p in bodies
+                foxglove.frame_transform(t_ns, WORLD_FRAME, frame, p[i, :3], p[i, 3:]) for frame, _, p in bodies
             ]
             self._add(tf, t_ns, json.dumps({"transforms": transforms}))
 
@@ -274,9 +267,7 @@ class RunLog:
             raise LogError(f"{self.path}: {what} time must be a 1-D array of finite times >= 0 s")
         return [round(x * 1e9) for x in t.tolist()]
 
-    def _write_samples(
-        self, topic: str, schema: dict, t: np.ndarray, values: dict[str, np.ndarray], what: str
-    ) -> None:
+    def _write_samples(self, topic: str, schema: dict, t: np.ndarray, values: dict[str, np.ndarray], what: str) -> None:
         times = self._times(t, what)
         cols: dict[str, list[float]] = {"t": np.asarray(t, dtype=float).tolist()}
         for name, value in values.items():
@@ -284,9 +275,7 @@ class RunLog:
                 continue
             arr = np.asarray(value, dtype=float)
             if arr.shape != (len(times),):
-                raise LogError(
-                    f"{self.path}: {what} {name!r} has shape {arr.shape}, expected ({len(times)},)"
-                )
+                raise LogError(f"{self.path}: {what} {name!r} has shape {arr.shape}, expected ({len(times)},)")
             bad = np.flatnonzero(~np.isfinite(arr))
             if bad.size:
                 raise LogError(f"{self.path}: {what} {name!r} is not finite at t = {cols['t'][bad[0]]:.6g} s")

@@ -6,13 +6,14 @@ import jsonschema
 import mujoco
 import numpy as np
 import pytest
+from mcap.reader import make_reader
+
 from bondbench.compare import foxglove
 from bondbench.compare.inspect import read_log
 from bondbench.compare.mcaplog import CHUNK_SIZE, LogError, RunLog, read_signals
 from bondbench.mjcf import model_path
 from bondbench.mjcf.names import INPUTS, signal_names
 from bondbench.mjcf.results import RunStats, SimResult
-from mcap.reader import make_reader
 
 TRUCK_BODIES = ("base", "cab", "cargo", "tyre_fl", "tyre_fr", "tyre_rl", "tyre_rr")
 
@@ -62,9 +63,7 @@ def test_every_signal_round_trips_exactly(tmp_path, truck_model):
         assert np.array_equal(back["t"], result.t)
         for name, values in result.signals.items():
             assert np.array_equal(back[name], values), name
-    assert np.array_equal(
-        read_log(path).signals("fullbody")["susp_defl_rl"], fullbody.signals["susp_defl_rl"]
-    )
+    assert np.array_equal(read_log(path).signals("fullbody")["susp_defl_rl"], fullbody.signals["susp_defl_rl"])
 
 
 def test_every_message_validates_against_its_channel_schema(tmp_path, truck_model):
@@ -248,6 +247,8 @@ def test_bad_data_is_refused_with_the_name_and_time(tmp_path, truck_model):
             log.write_scene(
                 truck_model, SimResult("reduced", result.t, {}, result.stats, {"bucket": np.zeros((10, 7))})
             )
+        with pytest.raises(LogError, match="metrics are not JSON-serialisable"):
+            log.write_metrics({"model": object()})
     with pytest.raises(LogError, match="unknown machine 'tractor'"):
         RunLog(tmp_path / "x.mcap", "tractor", {})
     with pytest.raises(LogError, match="metadata scenario.speed must be a str"):

@@ -8,6 +8,7 @@ An expression is ordinary Python arithmetic, e.g. ``"k*q + kl*(q - q0 if q > q0 
 from __future__ import annotations
 
 import ast
+import textwrap
 from collections.abc import Callable
 
 from .errors import GraphError
@@ -72,7 +73,7 @@ def rewrite(text: str, resolve: Callable[[str], str | None], where: str) -> str:
 def count_ops(source: str) -> int:
     """Arithmetic operations in Python ``source``: binary and unary operators, comparisons, function calls."""
     ops = 0
-    for node in ast.walk(ast.parse(source)):
+    for node in ast.walk(ast.parse(textwrap.dedent(source))):
         if isinstance(node, ast.BinOp | ast.Call):
             ops += 1
         elif isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):

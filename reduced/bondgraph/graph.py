@@ -161,9 +161,10 @@ class BondGraph:
 
     def port(self, name: str, target: str) -> None:
         """Expose ``target`` (usually a junction) as port ``name`` of this (sub-)model."""
-        if name in self.elements:
+        target = self.resolve(target)
+        if name in self.elements and name != target:
             raise GraphError(f"{self.name}: port '{name}' clashes with an element name")
-        self.ports[name] = self.resolve(target)
+        self.ports[name] = target
 
     def sensor(self, name: str, target: str) -> None:
         """An output state integrating the flow at ``target`` (a 1-junction or one-port): displacement, angle."""

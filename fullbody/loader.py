@@ -1,0 +1,316 @@
+"""The full multibody wheel loader: load the MJCF, apply operator inputs, step MuJoCo, read the signals."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from bondbench.fullbody.engine import check, step
+from bondbench.fullbody.loader_build import build_model, numeric, tyre_geom
+from bondbench.mjcf.errors import BondbenchError, ModelFileError
+from bondbench.mjcf.names import LOADER_INPUTS, WHEELS, signal_names
+from bondbench.mjcf.results import RunStats, SimResult
+from bondbench.mjcf.terrain import Bump, terrain_height
+
+DEFAULT_SCENE = Path(__file__).resolve().parent.parent / "mjcf" / "loader" / "scene.xml"
+SETTLE_TIME = 3.0  # s with the controls at rest; the slowest settled mode (tyre bounce/pitch, ~1.5 Hz) is damped
+POSE_BODIES = ("rear_frame", "front_frame", "rear_axle", "boom", "bucket", *(f"wheel_{w}" for w in WHEELS), "payload")
+Inputs = Callable[[np.ndarray], dict[str, np.ndarray]]
+
+
+@dataclass(frozen=True)
+class Operator:
+    """Operator-model parameters read from the MJCF custom numerics (see mjcf/loader/README.md)."""
+
+    steer_gain: float
+    steer_rate: float  # rad/s
+    lift_speed: float  # m/s at full lever
+    tilt_speed: float  # m/s at full lever
+    k_load: float
+    payload_rated_mass: float  # kg
+
+    @classmethod
+    def from_model(cls, model: mujoco.MjModel, origin: str | Path) -> Operator:
+        return cls(*(numeric(model, name, origin) for name in cls.__dataclass_fields__))
+
+    def slow_down(self, mass_held: float) -> float:
+        """Piston-velocity factor for ``mass_held`` kg in the bucket."""
+        return 1.0 - self.k_load * mass_held / self.payload_rated_mass
+
+
+@dataclass(frozen=True)
+class _Settled:
+    qpos: np.ndarray
+    act: np.ndarray
+    com_z: float  # rear-frame centre of mass height (m)
+    euler: np.ndarray  # rear frame roll, pitch, yaw (rad)
+    hub_height: np.ndarray  # wheel centre above the ground, per wheel (m)
+
+
+class FullLoader:
+    """The MuJoCo wheel loader; signals are those of ``bondbench.mjcf.names.LOADER_SIGNALS``."""
+
+    def __init__(self, model: mujoco.MjModel, bumps: Sequence[Bump], origin: str | Path) -> None:
+        self.model = model
+        self.bumps = tuple(bumps)
+        self.origin = str(origin)
+        self.op = Operator.from_model(model, origin)
+        m = model
+        self._wheel_sites = [m.site(f"wheel_{w}").id for w in WHEELS]
+        self._tyre_geoms = {m.geom(tyre_geom(w)).id: i for i, w in enumerate(WHEELS)}
+        self._act = {name: m.actuator(name).id for name in ("steer", "drive_front", "drive_rear", "lift", "tilt")}
+        self._hold = m.equality("payload_hold").id
+        self._payload_mass = float(m.body_mass[m.body("payload").id])
+        self._body = {name: m.body(name).id for name in POSE_BODIES}
+        self._site = {
+            name: m.site(name).id
+            for name in ("axle_pivot", "artic_pin", "boom_pivot", "bucket_pin", "bucket_lip", "payload")
+            + ("lift_cyl_base", "boom_lift_pin", "tilt_cyl_base", "crank_tilt_pin")
+        }
+        self._qadr = {name: m.jnt_qposadr[m.joint(name).id] for name in ("artic", "axle_roll")}
+        data = mujoco.MjData(m)
+        mujoco.mj_forward(m, data)
+        pos = lambda s: data.site_xpos[m.site(s).id]  # noqa: E731
+        self.lr = float(pos("artic_pin")[0] - pos("axle_pivot")[0])  # articulation to rear axle (m)
+        self.lf = float(pos("wheel_fl")[0] - pos("artic_pin")[0])  # articulation to front axle (m)
+        self._settled: _Settled | None = None
+
+    @classmethod
+    def from_mjcf(
+        cls, path: str | Path | None = None, timestep: float | None = None, bumps: Sequence[Bump] = ()
+    ) -> FullLoader:
+        """Load a loader scene (default: the built-in ``mjcf/loader/scene.xml``) with terrain ``bumps``.
+
+        Raises :class:`~bondbench.mjcf.errors.ModelFileError` if the file is missing, does not compile or lacks
+        a name of the contract (mjcf/loader/README.md).
+        """
+        path = Path(path) if path is not None else DEFAULT_SCENE
+        model = build_model(path, timestep, bumps)
+        try:
+            return cls(model, bumps, path)
+        except KeyError as err:
+            raise ModelFileError(f"{path}: missing element {err}") from None
+
+    # ------------------------------------------------------------------ settled state
+    def _settle(self) -> _Settled:
+        if self._settled is None:
+            m = self.model
+            d = mujoco.MjData(m)
+            if m.nkey:
+                mujoco.mj_resetDataKeyframe(m, d, 0)
+            d.ctrl[:] = 0.0
+            step(m, d, int(round(SETTLE_TIME / m.opt.timestep)), self.origin)
+            d.qvel[:] = 0.0
+            mujoco.mj_forward(m, d)
+            check(m, d, self.origin)
+            rf = self._body["rear_frame"]
+            self._settled = _Settled(
+                qpos=d.qpos.copy(),
+                act=d.act.copy(),
+                com_z=float(d.xipos[rf, 2]),
+                euler=_euler(d.xmat[rf].reshape(3, 3)),
+                hub_height=self._hub_height(d),
+            )
+        return self._settled
+
+    def _hub_height(self, d: mujoco.MjData) -> np.ndarray:
+        p = d.site_xpos[self._wheel_sites]
+        return p[:, 2] - terrain_height(self.bumps, p[:, 0], p[:, 1])
+
+    def _settled_data(self) -> mujoco.MjData:
+        s = self._settle()
+        d = mujoco.MjData(self.model)
+        d.qpos[:] = s.qpos
+        d.act[:] = s.act
+        mujoco.mj_forward(self.model, d)
+        return d
+
+    def _tyre_loads(self, d: mujoco.MjData) -> np.ndarray:
+        """Vertical (world z) contact force on each tyre (N)."""
+        loads = np.zeros(len(WHEELS))
+        f = np.zeros(6)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            wheel = self._tyre_geoms.get(c.geom[0], self._tyre_geoms.get(c.geom[1]))
+            if wheel is None:
+                continue
+            mujoco.mj_contactForce(self.model, d, i, f)
+            fz = c.frame.reshape(3, 3).T[2] @ f[:3]  # force on geom2 along world z
+            loads[wheel] += fz if c.geom[1] in self._tyre_geoms else -fz
+        return loads
+
+    # ------------------------------------------------------------------ public API
+    def counts(self) -> dict[str, int]:
+        """Model size at rest: degrees of freedom, bodies, and constraint rows by kind (equality, limits, contacts)."""
+        d = self._settled_data()
+        return {
+            "dof": int(self.model.nv),
+            "bodies": int(self.model.nbody - 1),
+            "equality_rows": int(d.ne),
+            "limit_rows": int(d.nl),
+            "contacts": int(d.ncon),
+            "constraint_rows": int(d.nefc),
+        }
+
+    def static(self) -> dict[str, float]:
+        """Settled state: tyre loads ``tyre_load_*`` (N), ``total_weight`` (N), whole-machine centre of mass
+        ``com_x`` (m, world), the axle centres ``front_axle_x``/``rear_axle_x`` (m, world), and the settled
+        ``axle_roll``, ``roll``, ``pitch`` (rad)."""
+        m = self.model
+        d = self._settled_data()
+        s = self._settle()
+        loads = self._tyre_loads(d)
+        mass = m.body_mass[1:]
+        com_x = float(mass @ d.xipos[1:, 0] / mass.sum())
+        wheels = d.site_xpos[self._wheel_sites]
+        out = {f"tyre_load_{w}": float(v) for w, v in zip(WHEELS, loads, strict=True)}
+        out.update(
+            total_weight=float(mass.sum() * -m.opt.gravity[2]),
+            com_x=com_x,
+            front_axle_x=float(wheels[:2, 0].mean()),
+            rear_axle_x=float(wheels[2:, 0].mean()),
+            axle_roll=float(s.qpos[self._qadr["axle_roll"]]),
+            roll=float(s.euler[0]),
+            pitch=float(s.euler[1]),
+        )
+        return out
+
+    def simulate(self, inputs: Inputs, duration: float, sample_rate: float = 100.0) -> SimResult:
+        """Run from the settled state for ``duration`` s under ``inputs`` (names of ``LOADER_INPUTS``).
+
+        Samples at ``sample_rate`` Hz, which must divide the physics rate. Raises
+        :class:`~bondbench.mjcf.errors.BondbenchError` on bad inputs and ``PhysicsError`` if MuJoCo diverges.
+        """
+        m = self.model
+        dt = m.opt.timestep
+        if not duration > 0 or not sample_rate > 0:
+            raise BondbenchError(f"{self.origin}: duration and sample_rate must be > 0")
+        per_sample = round(1.0 / (sample_rate * dt))
+        if per_sample < 1 or abs(per_sample * sample_rate * dt - 1.0) > 1e-9:
+            raise BondbenchError(f"{self.origin}: sample_rate {sample_rate} Hz does not divide 1/timestep")
+        nsteps = int(round(duration / dt))
+        t_step = np.arange(nsteps) * dt
+        u = _evaluate(inputs, t_step)
+        s = self._settle()
+        d = self._settled_data()
+        rolling_radius = float(s.hub_height.mean())
+        op = self.op
+        held = bool(d.eq_active[self._hold])
+        request = float(s.qpos[self._qadr["artic"]])
+        max_step = op.steer_rate * dt
+        limit = float(m.actuator_ctrlrange[self._act["steer"], 1])
+        rec = _Recorder(self, nsteps // per_sample + 1)
+        rec.sample(d)
+        wall = time.perf_counter()
+        for k in range(nsteps):
+            if held and u["unload"][k] >= 0.5:
+                held = False
+                d.eq_active[self._hold] = 0
+            factor = op.slow_down(self._payload_mass if held else 0.0)
+            target = np.clip(op.steer_gain * u["steer"][k], -limit, limit)
+            request += np.clip(target - request, -max_step, max_step)
+            a = d.qpos[self._qadr["artic"]]
+            front_ratio = (self.lr + self.lf * np.cos(a)) / (self.lf + self.lr * np.cos(a))
+            d.ctrl[self._act["steer"]] = request
+            d.ctrl[self._act["drive_rear"]] = u["speed"][k] / rolling_radius
+            d.ctrl[self._act["drive_front"]] = u["speed"][k] * front_ratio / rolling_radius
+            d.ctrl[self._act["lift"]] = np.clip(u["lift_lever"][k], -1, 1) * op.lift_speed * factor
+            d.ctrl[self._act["tilt"]] = np.clip(u["tilt_lever"][k], -1, 1) * op.tilt_speed * factor
+            step(m, d, 1, self.origin)
+            if (k + 1) % per_sample == 0:
+                rec.sample(d)
+        wall = time.perf_counter() - wall
+        integrator = mujoco.mjtIntegrator(m.opt.integrator).name.removeprefix("mjINT_").lower()
+        stats = RunStats(
+            wall_time_s=wall,
+            steps=nsteps,
+            rhs_calls=nsteps * (4 if integrator == "rk4" else 1),
+            integrator=integrator,
+            timestep_s=dt,
+        )
+        return rec.result(stats)
+
+
+def _evaluate(inputs: Inputs, t: np.ndarray) -> dict[str, np.ndarray]:
+    """Evaluate the operator inputs on ``t``; every name of ``LOADER_INPUTS`` must be there, shaped like ``t``."""
+    values = inputs(t)
+    out = {}
+    for name in LOADER_INPUTS:
+        if name not in values:
+            raise BondbenchError(f"loader inputs: input {name!r} is missing")
+        v = np.broadcast_to(np.asarray(values[name], dtype=float), t.shape)
+        if not np.isfinite(v).all():
+            raise BondbenchError(f"loader inputs: input {name!r} is not finite")
+        out[name] = v
+    return out
+
+
+def _euler(r: np.ndarray) -> np.ndarray:
+    """Roll, pitch, yaw (rad) of rotation matrix ``r`` = Rz(yaw) Ry(pitch) Rx(roll)."""
+    return np.array([np.arctan2(r[2, 1], r[2, 2]), np.arcsin(np.clip(-r[2, 0], -1, 1)), np.arctan2(r[1, 0], r[0, 0])])
+
+
+def _plane_angle(v: np.ndarray) -> float:
+    """Angle above the x axis of the x-z components of ``v`` (rad)."""
+    return float(np.arctan2(v[2], v[0]))
+
+
+class _Recorder:
+    """Collects signals and poses at the sample instants."""
+
+    def __init__(self, loader: FullLoader, n: int) -> None:
+        self.loader = loader
+        self.names = signal_names("loader")
+        self.signals = {name: np.zeros(n) for name in self.names}
+        self.poses = {name: np.zeros((n, 7)) for name in POSE_BODIES}
+        self.i = 0
+
+    def sample(self, d: mujoco.MjData) -> None:
+        ld, i = self.loader, self.i
+        s = ld._settle()
+        sig = self.signals
+        rf, ff = ld._body["rear_frame"], ld._body["front_frame"]
+        site = lambda name: d.site_xpos[ld._site[name]]  # noqa: E731
+        euler = _euler(d.xmat[rf].reshape(3, 3)) - s.euler
+        sig["t"][i] = d.time
+        sig["heave"][i] = d.xipos[rf, 2] - s.com_z
+        sig["roll"][i], sig["pitch"][i], sig["yaw"][i] = euler
+        sig["x"][i], sig["y"][i] = site("axle_pivot")[:2]
+        sig["axle_roll"][i] = d.qpos[ld._qadr["axle_roll"]]
+        sig["artic"][i] = d.qpos[ld._qadr["artic"]]
+        rot = d.xmat[ff].reshape(3, 3)
+        local = lambda p: rot.T @ (p - d.xpos[ff])  # noqa: E731
+        pivot, pin, lip = local(site("boom_pivot")), local(site("bucket_pin")), local(site("bucket_lip"))
+        boom = _plane_angle(pin - pivot)
+        sig["boom_angle"][i] = boom
+        sig["bucket_angle"][i] = np.angle(np.exp(1j * (_plane_angle(lip - pin) - boom)))
+        sig["lift_cyl_len"][i] = np.linalg.norm(site("boom_lift_pin") - site("lift_cyl_base"))
+        sig["tilt_cyl_len"][i] = np.linalg.norm(site("crank_tilt_pin") - site("tilt_cyl_base"))
+        load = local(site("payload"))
+        sig["load_x"][i], sig["load_z"][i] = load[0], load[2]
+        defl = s.hub_height - ld._hub_height(d)
+        loads = ld._tyre_loads(d)
+        for j, w in enumerate(WHEELS):
+            sig[f"tyre_defl_{w}"][i] = defl[j]
+            sig[f"tyre_load_{w}"][i] = loads[j]
+        for name, b in ld._body.items():
+            self.poses[name][i, :3] = d.xpos[b]
+            self.poses[name][i, 3:] = d.xquat[b]
+        self.i += 1
+
+    def result(self, stats: RunStats) -> SimResult:
+        n = self.i
+        signals = {k: v[:n] for k, v in self.signals.items()}
+        signals["yaw"] = np.unwrap(signals["yaw"])
+        return SimResult(
+            model="fullbody",
+            t=signals["t"],
+            signals=signals,
+            stats=stats,
+            poses={k: v[:n] for k, v in self.poses.items()},
+        )

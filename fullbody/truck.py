@@ -1,0 +1,441 @@
+"""The three-body truck of seed 002 in MuJoCo: vertical rig (road plates) or drive-over (bump in contact).
+
+Every run starts at rest at the static equilibrium with road = 0 (Newton on the inverse-dynamics residual),
+reports every displacement from it, applies the discrete rear-suspension controllers at ``t_k = k Ts`` through
+the actuators ``susp_act_rl/rr``, and raises :class:`~bondbench.fullbody.engine.PhysicsError` on any MuJoCo
+warning. The road is driven kinematically: at the start of every chunk (the largest step count that divides
+both the control and the output period) each road DOF gets its exact position and velocity, and a force that
+gives it the chunk's mean acceleration (the road bodies are so heavy that the tyre forces cannot move them).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from bondbench.fullbody.engine import load_spec, step
+from bondbench.fullbody.statics import static_equilibrium
+from bondbench.fullbody.truck_control import MODES, Gains, RearControl
+from bondbench.fullbody.truck_scene import Bump, build_drive, build_rig, numeric
+from bondbench.mjcf import model_path
+from bondbench.mjcf.errors import BondbenchError, ModelFileError
+from bondbench.mjcf.names import TRUCK_SIGNALS, WHEELS
+from bondbench.mjcf.results import RunStats, SimResult
+
+Inputs = Callable[[np.ndarray], dict[str, np.ndarray]]
+
+INTEGRATORS: dict[str, mujoco.mjtIntegrator] = {
+    "euler": mujoco.mjtIntegrator.mjINT_EULER,
+    "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
+    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+    "rk4": mujoco.mjtIntegrator.mjINT_RK4,
+}
+SCENES: dict[str, str] = {"vertical": "scene_rig.xml", "drive": "scene.xml"}
+BODIES = ("base", "cab", "cargo")
+AXES = ("heave", "roll", "pitch")
+POSE_BODIES = BODIES + tuple(f"tyre_{w}" for w in WHEELS)
+LINEARISATION_STEP = 1e-5  # s, Euler step of the discrete map behind eigenvalues()
+EQUILIBRIUM_TOL = 1e-9  # residual force tolerance, relative to the truck's weight
+
+
+@dataclass(frozen=True)
+class _Layout:
+    """Where the contract's names live in one compiled model (qpos/dof addresses, ids)."""
+
+    body_qpos: dict[str, int]  # "<body>_<axis>" -> qpos address
+    tyre_qpos: dict[str, int]
+    tyre_dof: dict[str, int]
+    susp: dict[str, int]  # wheel -> tendon id
+    tyre_tendon: dict[str, int]  # wheel -> tendon id (vertical rig only)
+    actuator: dict[str, int]  # "rl"/"rr" -> actuator id
+    road_qpos: np.ndarray  # kinematically driven DOFs: rig plates fl fr rl rr, or the drive-over road_x
+    road_dof: np.ndarray
+    free_dofs: np.ndarray  # every other DOF (the truck)
+
+    @classmethod
+    def of(cls, model: mujoco.MjModel, rig: str, origin: str | Path) -> _Layout:
+        def get(kind: str, name: str):
+            try:
+                return getattr(model, kind)(name)
+            except KeyError:
+                raise ModelFileError(f"{origin}: missing {kind} '{name}' (truck contract)") from None
+
+        body_qpos = {f"{b}_{a}": int(get("joint", f"{b}_{a}").qposadr[0]) for b in BODIES for a in AXES}
+        tyre = {w: get("joint", f"tyre_{w}_heave") for w in WHEELS}
+        roads = [get("joint", f"road_{w}_z") for w in WHEELS] if rig == "vertical" else [get("joint", "road_x")]
+        road_dof = np.array([int(j.dofadr[0]) for j in roads])
+        return cls(
+            body_qpos=body_qpos,
+            tyre_qpos={w: int(j.qposadr[0]) for w, j in tyre.items()},
+            tyre_dof={w: int(j.dofadr[0]) for w, j in tyre.items()},
+            susp={w: get("tendon", f"susp_{w}").id for w in WHEELS},
+            tyre_tendon={w: get("tendon", f"tyre_{w}").id for w in WHEELS} if rig == "vertical" else {},
+            actuator={w: get("actuator", f"susp_act_{w}").id for w in ("rl", "rr")},
+            road_qpos=np.array([int(j.qposadr[0]) for j in roads]),
+            road_dof=road_dof,
+            free_dofs=np.setdiff1d(np.arange(model.nv), road_dof),
+        )
+
+
+@dataclass
+class _Scene:
+    """One compiled scene with its layout and static equilibrium (qpos, tendon lengths)."""
+
+    model: mujoco.MjModel
+    layout: _Layout
+    qpos_eq: np.ndarray
+    length_eq: np.ndarray
+
+
+class FullTruck:
+    """The truck in MuJoCo; build with :meth:`from_mjcf`, run with :meth:`simulate`."""
+
+    def __init__(self, spec: mujoco.MjSpec, origin: Path, rig: str) -> None:
+        self.origin, self.rig, self._spec = origin, rig, spec
+        self._scenes: dict[Bump | None, _Scene] = {}
+        self._flat = self._scene(None)
+        self.model = self._flat.model
+        self.gains = Gains.from_model(self.model)
+        for name in ("ctrl_rate_hz", "p_kp", "pid_kp", "pid_ki", "pid_kd"):
+            numeric(self.model, name, origin)
+
+    @classmethod
+    def from_mjcf(
+        cls,
+        path: str | Path | None = None,
+        rig: str = "vertical",
+        integrator: str | None = None,
+        timestep: float | None = None,
+    ) -> FullTruck:
+        """Load a truck scene (default: the built-in ``scene_rig.xml`` or ``scene.xml`` for ``rig``).
+
+        Parameters
+        ----------
+        path: a truck scene MJCF; ``rig``: ``"vertical"`` (road plates) or ``"drive"`` (contact drive-over);
+        ``integrator`` (``euler``, ``implicit``, ``implicitfast``, ``rk4``) and ``timestep`` (s) override the
+        MJCF's ``<option>``.
+
+        Raises
+        ------
+        BondbenchError for an unknown rig or integrator or a bad timestep; ModelFileError for a missing, broken
+        or contract-breaking MJCF.
+        """
+        if rig not in SCENES:
+            raise BondbenchError(f"rig: unknown '{rig}' (valid: {', '.join(SCENES)})")
+        origin = Path(path) if path is not None else model_path("truck", SCENES[rig])
+        spec = load_spec(origin)
+        if integrator is not None:
+            if integrator not in INTEGRATORS:
+                raise BondbenchError(f"integrator: unknown '{integrator}' (valid: {', '.join(INTEGRATORS)})")
+            spec.option.integrator = INTEGRATORS[integrator]
+        if timestep is not None:
+            if not timestep > 0.0:
+                raise BondbenchError(f"timestep: must be > 0 s (got {timestep})")
+            spec.option.timestep = timestep
+        return cls(spec, origin, rig)
+
+    # ---- model building ----------------------------------------------------------------------------------
+
+    def _scene(self, bump: Bump | None) -> _Scene:
+        if bump in self._scenes:
+            return self._scenes[bump]
+        spec = self._spec.copy()
+        if self.rig == "vertical":
+            model = build_rig(spec, self.origin)
+        else:
+            model = build_drive(spec, bump, self.origin)
+        layout = _Layout.of(model, self.rig, self.origin)
+        data = mujoco.MjData(model)
+        if bump is None:
+            self._equilibrium(model, layout, data)
+        else:
+            data.qpos[:] = self._flat.qpos_eq
+        mujoco.mj_forward(model, data)
+        scene = _Scene(model, layout, data.qpos.copy(), data.ten_length.copy())
+        self._scenes[bump] = scene
+        return scene
+
+    def _equilibrium(self, model: mujoco.MjModel, layout: _Layout, data: mujoco.MjData) -> None:
+        """Static equilibrium with road = 0: each tyre starts pressed in by its mean share of the weight."""
+        weight = truck_weight(model)
+        press = weight / len(WHEELS) / numeric(model, "tyre_stiffness", self.origin)
+        for w in WHEELS:
+            data.qpos[layout.tyre_qpos[w]] -= press
+        static_equilibrium(model, data, layout.free_dofs, EQUILIBRIUM_TOL * weight, name=str(self.origin))
+
+    # ---- public API --------------------------------------------------------------------------------------
+
+    def counts(self) -> dict[str, int]:
+        """Size of the model: DOFs (nv, road DOFs included), driven (road) DOFs, constraint rows at
+        equilibrium (the tyre contacts of the drive-over), bodies (world excluded), tendons, actuators."""
+        model, scene = self.model, self._flat
+        data = mujoco.MjData(model)
+        data.qpos[:] = scene.qpos_eq
+        mujoco.mj_forward(model, data)
+        return {
+            "dof": int(model.nv),
+            "driven_dof": int(scene.layout.road_dof.size),
+            "constraints": int(data.nefc),
+            "bodies": int(model.nbody - 1),
+            "tendons": int(model.ntendon),
+            "actuators": int(model.nu),
+        }
+
+    def eigenvalues(self) -> np.ndarray:
+        """Continuous-time eigenvalues (1/s) of the passive truck linearised at equilibrium, road held.
+
+        From ``mujoco.mjd_transitionFD`` of one semi-implicit Euler step (``LINEARISATION_STEP`` s, implicit
+        damping off), whose velocity rows are exactly ``v' = v + dt (K q + D v)``: the continuous matrix
+        ``[[0, I], [K, D]]`` is recovered from them without integrator error, restricted to the truck DOFs
+        (the driven road DOFs removed). Sorted by ``numpy.sort_complex``.
+        """
+        model = copy.deepcopy(self.model)
+        model.opt.integrator = mujoco.mjtIntegrator.mjINT_EULER
+        model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_EULERDAMP
+        model.opt.timestep = LINEARISATION_STEP
+        data = mujoco.MjData(model)
+        data.qpos[:] = self._flat.qpos_eq
+        mujoco.mj_forward(model, data)
+        nv = model.nv
+        a = np.zeros((2 * nv + model.na, 2 * nv + model.na))
+        mujoco.mjd_transitionFD(model, data, 1e-6, True, a, None, None, None)
+        free = self._flat.layout.free_dofs
+        stiff = a[np.ix_(nv + free, free)] / LINEARISATION_STEP
+        damp = (a[np.ix_(nv + free, nv + free)] - np.eye(free.size)) / LINEARISATION_STEP
+        n = free.size
+        cont = np.block([[np.zeros((n, n)), np.eye(n)], [stiff, damp]])
+        return np.sort_complex(np.linalg.eigvals(cont))
+
+    def simulate(
+        self,
+        inputs: Inputs | None,
+        duration: float,
+        control: str = "passive",
+        sample_rate: float = 1000.0,
+        bump: dict | None = None,
+    ) -> SimResult:
+        """Run one scenario from static equilibrium; signals sampled at ``t = k / sample_rate``, k = 0..N.
+
+        Parameters
+        ----------
+        inputs: vertical rig: ``inputs(t)`` gives ``road_<w>`` (m) and ``road_rate_<w>`` (m/s), vectorised over
+        ``t``; unused by the drive-over. duration (s); control: ``passive``, ``p``, ``pid`` or ``paper``;
+        sample_rate (Hz): its period must be a whole number of steps; bump: drive-over only,
+        ``{"height": H, "length": L, "speed": V}`` (m, m, m/s); the front tyres' contact points reach the bump
+        start at t = 0 (the run starts one tyre radius of travel earlier, at rest, and that lead-in is not
+        sampled), the rear ones A/V later.
+
+        Returns
+        -------
+        SimResult (model ``"fullbody"``) with every signal of ``TRUCK_SIGNALS``, poses of the truck bodies
+        (and ``road`` for the drive-over) and RunStats of the stepping loop.
+
+        Raises
+        ------
+        BondbenchError for bad arguments or inputs; PhysicsError if MuJoCo warns or the state diverges.
+        """
+        if control not in MODES:
+            raise BondbenchError(f"control: unknown mode '{control}' (valid: {', '.join(MODES)})")
+        if not (duration > 0.0 and sample_rate > 0.0):
+            raise BondbenchError(f"simulate: need duration > 0 and sample_rate > 0 (got {duration}, {sample_rate})")
+        if self.rig == "vertical" and inputs is None:
+            raise BondbenchError("simulate: the vertical rig needs inputs (road_<w>, road_rate_<w>)")
+        if self.rig == "drive" and bump is None:
+            raise BondbenchError("simulate: the drive-over needs bump = {height, length, speed}")
+        road = Bump.from_dict(bump) if self.rig == "drive" else None
+        scene = self._scene(road)
+        model, layout = scene.model, scene.layout
+        dt = float(model.opt.timestep)
+        out_steps = _steps_per(1.0 / sample_rate, dt, "sample period 1/sample_rate")
+        ctrl_steps = _steps_per(self.gains.ts, dt, "controller period 1/ctrl_rate_hz") if MODES[control] else 0
+        chunk = math.gcd(out_steps, ctrl_steps) if ctrl_steps else out_steps
+        n_out = round(duration * sample_rate)
+        n_pre = math.ceil(_tyre_radius(model) / road.speed / (chunk * dt)) if road is not None else 0
+        n_chunks = n_pre + n_out * out_steps // chunk
+        t_chunk = (np.arange(n_chunks + 1) - n_pre) * (chunk * dt)
+        t_out = np.arange(n_out + 1) / sample_rate
+        if road is None:
+            q_road, v_road = _rig_road(inputs, t_chunk)
+        else:
+            v_road = np.full((n_chunks + 1, 1), -road.speed)
+            q_road = -road.speed * t_chunk[:, None]
+        mass = _dof_mass(model, layout.road_dof)
+        f_road = mass * np.diff(v_road, axis=0) / (chunk * dt)
+
+        data = mujoco.MjData(model)
+        data.qpos[:] = scene.qpos_eq
+        data.time = t_chunk[0]
+        ctrl = RearControl(self.gains, control)
+        record = _Record(model, n_out + 1)
+        out_every, ctrl_every = out_steps // chunk, (ctrl_steps // chunk if ctrl_steps else 0)
+        susp_eq = {w: scene.length_eq[layout.susp[w]] for w in ctrl.loops}
+        name = f"{self.origin.name} ({self.rig})"
+        start = time.perf_counter()
+        for k in range(n_chunks + 1):
+            data.qpos[layout.road_qpos] = q_road[k]
+            data.qvel[layout.road_dof] = v_road[k]
+            if k < n_chunks:
+                data.qfrc_applied[layout.road_dof] = f_road[k]
+            j = k - n_pre
+            sample = j >= 0 and j % out_every == 0
+            act = j >= 0 and ctrl_every and j % ctrl_every == 0
+            if sample or act:
+                mujoco.mj_forward(model, data)
+                if act:
+                    for w in ctrl.loops:
+                        force = ctrl.force(w, susp_eq[w] - data.ten_length[layout.susp[w]])
+                        data.ctrl[layout.actuator[w]] = force
+                if sample:
+                    record.take(data, j // out_every)
+            if k < n_chunks:
+                step(model, data, chunk, name)
+        wall = time.perf_counter() - start
+        steps = n_chunks * chunk
+        stats = RunStats(
+            wall_time_s=wall,
+            steps=steps,
+            rhs_calls=steps * (4 if model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 else 1),
+            integrator=_integrator_name(model),
+            timestep_s=dt,
+        )
+        roads = _rig_road_heights(inputs, t_out) if road is None else _drive_road_heights(model, road, t_out)
+        signals = self._signals(scene, record, roads)
+        return SimResult("fullbody", t_out, signals, stats, self._poses(scene, record))
+
+    # ---- signals -----------------------------------------------------------------------------------------
+
+    def _signals(self, scene: _Scene, rec: _Record, roads: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        model, layout, q_eq, len_eq = scene.model, scene.layout, scene.qpos_eq, scene.length_eq
+        out = {key: rec.qpos[:, adr] - q_eq[adr] for key, adr in layout.body_qpos.items()}
+        active = _active_tendon_force(model, rec.ctrl)
+        for w in WHEELS:
+            tid = layout.susp[w]
+            spring = model.tendon_stiffness[tid] * (model.tendon_lengthspring[tid, 0] - rec.length[:, tid])
+            force = spring - model.tendon_damping[tid] * rec.velocity[:, tid]
+            if w in layout.actuator:
+                force = force + active[:, layout.actuator[w]]
+            out[f"susp_defl_{w}"] = len_eq[tid] - rec.length[:, tid]
+            out[f"susp_force_{w}"] = force
+            out[f"tyre_defl_{w}"] = roads[w] - (rec.qpos[:, layout.tyre_qpos[w]] - q_eq[layout.tyre_qpos[w]])
+            if self.rig == "vertical":
+                tid = layout.tyre_tendon[w]
+                spring = model.tendon_stiffness[tid] * (model.tendon_lengthspring[tid, 0] - rec.length[:, tid])
+                out[f"tyre_load_{w}"] = spring - model.tendon_damping[tid] * rec.velocity[:, tid]
+            else:
+                out[f"tyre_load_{w}"] = rec.constraint[:, layout.tyre_dof[w]].copy()
+        out["t"] = rec.time
+        return {s.name: out[s.name] for s in TRUCK_SIGNALS}
+
+    def _poses(self, scene: _Scene, rec: _Record) -> dict[str, np.ndarray]:
+        """World poses [x y z qw qx qy qz] of the qpos0 bodies displaced by their motion from equilibrium."""
+        model, layout = scene.model, scene.layout
+        names = POSE_BODIES + (("road",) if self.rig == "drive" else ())
+        ids = [model.body(b).id for b in names]
+        data = mujoco.MjData(model)
+        poses = np.empty((len(names), rec.qpos.shape[0], 7))
+        free = layout.free_dofs  # hinge and slide joints only: qpos and dof addresses coincide
+        for i, qpos in enumerate(rec.qpos):
+            data.qpos[:] = qpos
+            data.qpos[free] = model.qpos0[free] + qpos[free] - scene.qpos_eq[free]
+            mujoco.mj_kinematics(model, data)
+            poses[:, i, :3] = data.xpos[ids]
+            poses[:, i, 3:] = data.xquat[ids]
+        return dict(zip(names, poses, strict=True))
+
+
+class _Record:
+    """Sampled raw state of one run (one row per output sample)."""
+
+    def __init__(self, model: mujoco.MjModel, n: int) -> None:
+        self.time = np.empty(n)
+        self.qpos = np.empty((n, model.nq))
+        self.length = np.empty((n, model.ntendon))
+        self.velocity = np.empty((n, model.ntendon))
+        self.ctrl = np.empty((n, model.nu))
+        self.constraint = np.empty((n, model.nv))
+
+    def take(self, data: mujoco.MjData, i: int) -> None:
+        self.time[i] = data.time
+        self.qpos[i] = data.qpos
+        self.length[i] = data.ten_length
+        self.velocity[i] = data.ten_velocity
+        self.ctrl[i] = data.ctrl
+        self.constraint[i] = data.qfrc_constraint
+
+
+def truck_weight(model: mujoco.MjModel) -> float:
+    """Weight (N) of the truck: the bodies of the contract, read from the compiled model."""
+    return float(sum(model.body(b).mass[0] for b in POSE_BODIES)) * float(-model.opt.gravity[2])
+
+
+def _steps_per(period: float, dt: float, what: str) -> int:
+    n = round(period / dt)
+    if n < 1 or abs(n * dt - period) > 1e-9 * period:
+        raise BondbenchError(f"timestep: {dt:g} s does not divide the {what} ({period:g} s)")
+    return n
+
+
+def _tyre_radius(model: mujoco.MjModel) -> float:
+    return max(float(model.geom(f"tyre_{w}").size[0]) for w in WHEELS)
+
+
+def _dof_mass(model: mujoco.MjModel, dofs: np.ndarray) -> np.ndarray:
+    """Diagonal of the joint-space inertia for ``dofs`` (kg): body mass plus armature of a road DOF."""
+    return np.array([model.body_mass[model.dof_bodyid[d]] + model.dof_armature[d] for d in dofs])
+
+
+def _integrator_name(model: mujoco.MjModel) -> str:
+    return next(k for k, v in INTEGRATORS.items() if v == model.opt.integrator)
+
+
+def _active_tendon_force(model: mujoco.MjModel, ctrl: np.ndarray) -> np.ndarray:
+    """Force (N) each motor puts on its tendon for the recorded ``ctrl`` (clamped to ctrlrange if limited)."""
+    limited = model.actuator_ctrllimited.astype(bool)
+    lo = np.where(limited, model.actuator_ctrlrange[:, 0], -np.inf)
+    hi = np.where(limited, model.actuator_ctrlrange[:, 1], np.inf)
+    return np.clip(ctrl, lo, hi) * model.actuator_gainprm[:, 0] * model.actuator_gear[:, 0]
+
+
+def _evaluate(inputs: Inputs, t: np.ndarray) -> dict[str, np.ndarray]:
+    values = inputs(t)
+    out = {}
+    for w in WHEELS:
+        for key in (f"road_{w}", f"road_rate_{w}"):
+            if key not in values:
+                raise BondbenchError(f"inputs: missing '{key}' (truck inputs are road_<w>, road_rate_<w>)")
+            v = np.broadcast_to(np.asarray(values[key], dtype=float), t.shape)
+            if not np.isfinite(v).all():
+                bad = t[~np.isfinite(v)][0]
+                raise BondbenchError(f"inputs: '{key}' is not finite at t = {bad:.6g} s")
+            out[key] = v
+    return out
+
+
+def _rig_road(inputs: Inputs, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Plate positions and velocities (chunks x 4, order fl fr rl rr) at the chunk starts."""
+    v = _evaluate(inputs, t)
+    return (
+        np.stack([v[f"road_{w}"] for w in WHEELS], axis=1),
+        np.stack([v[f"road_rate_{w}"] for w in WHEELS], axis=1),
+    )
+
+
+def _rig_road_heights(inputs: Inputs, t: np.ndarray) -> dict[str, np.ndarray]:
+    v = _evaluate(inputs, t)
+    return {w: v[f"road_{w}"] for w in WHEELS}
+
+
+def _drive_road_heights(model: mujoco.MjModel, bump: Bump, t: np.ndarray) -> dict[str, np.ndarray]:
+    """Bump height under each tyre's qpos0 contact point (the point-follower road of the reduced model)."""
+    data = mujoco.MjData(model)
+    mujoco.mj_kinematics(model, data)
+    x = {w: data.site(f"tyre_contact_{w}").xpos[0] for w in WHEELS}
+    front = max(x.values())
+    return {w: bump.profile(bump.speed * t - (front - x[w])) for w in WHEELS}

@@ -1,0 +1,35 @@
+"""The bond-graph core: graphs and sub-models, causality (SCAP), state equations, a compiled RK4 system.
+
+It knows no machine: a model builds a :class:`BondGraph` from elements and sub-models and compiles it with
+:class:`System`.
+"""
+
+from .causality import Causality, assign_causality
+from .discrete import DiscreteController, combine, pid
+from .errors import AlgebraicLoopError, CausalConflictError, CausalityError, DifferentialCausalityError, GraphError
+from .graph import BondGraph, Element
+from .submodels import point_mass, rigid_body_3dof, spring_damper, suspension, tyre
+from .system import System, Trajectory, cache_dir
+
+__all__ = [
+    "AlgebraicLoopError",
+    "BondGraph",
+    "CausalConflictError",
+    "Causality",
+    "CausalityError",
+    "DifferentialCausalityError",
+    "DiscreteController",
+    "Element",
+    "GraphError",
+    "System",
+    "Trajectory",
+    "assign_causality",
+    "cache_dir",
+    "combine",
+    "pid",
+    "point_mass",
+    "rigid_body_3dof",
+    "spring_damper",
+    "suspension",
+    "tyre",
+]

@@ -1,0 +1,101 @@
+"""Reusable vertical-dynamics fragments (sub-models with named ports) for vehicle bond graphs.
+
+Ports of bodies are 1-junctions carrying the upward velocity of a point: a bond *into* a port delivers power
+to the body, so its effort is an upward force on it. Springs and dampers are positive in compression: connect
+a spring-damper as ``bond(lower_port, "<sd>.a")`` and ``bond("<sd>.b", upper_port)``, so its compression rate
+is v_lower - v_upper and its effort (the compression force) pushes the two apart.
+"""
+
+from __future__ import annotations
+
+from .graph import BondGraph
+
+
+def point_mass(mass: float, gravity: float = 0.0) -> BondGraph:
+    """A mass moving vertically (kg), weight mass*gravity (m/s^2, >= 0) as an Se; port ``v``, sensor ``z``."""
+    g = BondGraph("point_mass")
+    g.one("v")
+    g.bond("v", g.i("m", mass))
+    if gravity:
+        g.bond("v", g.se("weight", mass * gravity))  # power into the source while moving up
+    g.port("v", "v")
+    g.sensor("z", "v")
+    return g
+
+
+def rigid_body_3dof(
+    mass: float, jx: float, jy: float, anchors: dict[str, tuple[float, float]], gravity: float = 0.0
+) -> BondGraph:
+    """A rigid body with heave, roll and pitch (kg, kg m^2); one port per anchor point.
+
+    ``anchors`` maps port names to (x, y) offsets (m) from the centre of mass; each port's flow is the point's
+    vertical velocity v = v_heave + omega_roll*y - omega_pitch*x (TFs from the angular velocities, a
+    0-junction adding the flows). Sensors ``heave`` (m), ``roll``, ``pitch`` (rad).
+    """
+    g = BondGraph("rigid_body_3dof")
+    for axis, inertia in (("v", mass), ("wx", jx), ("wy", jy)):
+        g.one(axis)
+        g.bond(axis, g.i(f"J_{axis}" if axis != "v" else "m", inertia))
+    if gravity:
+        g.bond("v", g.se("weight", mass * gravity))
+    for name, (x, y) in anchors.items():
+        add = g.zero(f"sum_{name}")
+        g.bond("v", add)
+        for axis, lever in (("wx", y), ("wy", -x)):
+            if lever != 0.0:
+                tf = g.tf(f"arm_{axis}_{name}", lever)
+                g.bond(axis, tf)
+                g.bond(tf, add)
+        g.bond(add, g.one(f"p_{name}"))
+        g.port(name, f"p_{name}")
+    g.sensor("heave", "v")
+    g.sensor("roll", "wx")
+    g.sensor("pitch", "wy")
+    return g
+
+
+def spring_damper(stiffness: float, damping: float) -> BondGraph:
+    """A linear spring (N/m) and damper (N s/m) in parallel; ports ``a`` (lower end) and ``b`` (upper end).
+
+    Outputs: ``force`` (N, compression +), ``defl`` (m, compression from the unstressed length).
+    """
+    g = BondGraph("spring_damper")
+    g.zero("ends")
+    g.one("s")
+    g.bond("ends", "s")
+    g.bond("s", g.c("k", stiffness))
+    if damping:
+        g.bond("s", g.r("c", damping))
+    g.port("a", "ends")
+    g.port("b", "ends")
+    g.output("force", "ends", "effort")
+    g.output("defl", "k", "state")
+    return g
+
+
+def suspension(stiffness: float, damping: float, force: str | None = None) -> BondGraph:
+    """A suspension spring-damper with an optional active force, the input signal ``force`` (N, compression
+    +: it adds to the spring force, pushing the two ends apart), as a modulated Se."""
+    g = spring_damper(stiffness, damping)
+    g.name = "suspension"
+    if force is not None:
+        g.bond("s", g.se("active", force))
+    return g
+
+
+def tyre(stiffness: float, damping: float, road_rate: str) -> BondGraph:
+    """A tyre as spring (N/m) and damper (N s/m) excited by the road's vertical velocity, input ``road_rate``
+    (m/s) as an Sf. Port ``hub``: bond it into the wheel mass's port. Outputs ``force``, ``defl``."""
+    g = BondGraph("tyre")
+    road = g.sf("road", road_rate)
+    g.zero("ends")
+    g.one("s")
+    g.bond(road, "ends")
+    g.bond("ends", "s")
+    g.bond("s", g.c("k", stiffness))
+    if damping:
+        g.bond("s", g.r("c", damping))
+    g.port("hub", "ends")
+    g.output("force", "ends", "effort")
+    g.output("defl", "k", "state")
+    return g

@@ -1,0 +1,190 @@
+"""The reduced off-road truck of seed 002 (Gupta & Rastogi) as a bond graph, numbers from the truck MJCF.
+
+Three rigid bodies (base, cab, cargo) with heave, roll and pitch, their anchor points by TFs and 0-junctions
+(eqs. 1-24); spring-damper mounts between anchor points; four tyre masses; tyres as C+R driven by the road
+velocity (Sf); suspensions with an active force (modulated Se) from the discrete controllers on the rear
+wheels (contract: mjcf/truck/README.md). Weight is an Se on every body.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from bondbench.mjcf.errors import BondbenchError
+from bondbench.mjcf.names import TRUCK_INPUTS, WHEELS, signal_names
+from bondbench.mjcf.results import RunStats, SimResult
+
+from .bondgraph import (
+    BondGraph,
+    DiscreteController,
+    System,
+    Trajectory,
+    combine,
+    pid,
+    point_mass,
+    rigid_body_3dof,
+    spring_damper,
+    suspension,
+    tyre,
+)
+from .truck_params import BODIES, TruckParams
+
+ACTIVE = ("rl", "rr")  # wheels whose suspension carries an active force
+CONTROL_MODES = {"passive": {}, "p": {"rl": "p", "rr": "p"}, "pid": {"rl": "pid", "rr": "pid"},
+                 "paper": {"rl": "pid", "rr": "p"}}  # fmt: skip
+
+
+def build_graph(p: TruckParams) -> BondGraph:
+    """The truck's bond graph from sub-models: bodies, tyre masses, mounts, suspensions and tyres."""
+    g = BondGraph("reduced truck")
+    anchors: dict[str, dict[str, tuple[float, float]]] = {b: {} for b in BODIES}
+    for name, mount in p.mounts.items():
+        for body, x, y in (mount.lower, mount.upper):
+            if body in BODIES:
+                anchors[body][name] = (x, y)
+    for b in BODIES:
+        body = p.bodies[b]
+        g.add(b, rigid_body_3dof(body.mass, body.jx, body.jy, anchors[b], p.gravity))
+    for w in WHEELS:
+        g.add(f"tyre_{w}", point_mass(p.bodies[f"tyre_{w}"].mass, p.gravity))
+        g.add(f"contact_{w}", tyre(p.tyre_stiffness, p.tyre_damping, road_rate=f"road_rate_{w}"))
+        g.bond(f"contact_{w}.hub", f"tyre_{w}.v")
+
+    def port(body: str, mount: str) -> str:
+        return f"{body}.{mount}" if body in BODIES else f"{body}.v"
+
+    for name, mount in p.mounts.items():
+        wheel = name.rsplit("_", 1)[1]
+        active = name.startswith("susp_") and wheel in ACTIVE
+        sub = suspension(mount.stiffness, mount.damping, f"f_act_{wheel}") if active else None
+        g.add(name, sub or spring_damper(mount.stiffness, mount.damping))
+        g.bond(port(mount.lower[0], name), f"{name}.a")
+        g.bond(f"{name}.b", port(mount.upper[0], name))
+    return g
+
+
+class ReducedTruck:
+    """The reduced truck: compiled bond graph, static equilibrium and the discrete rear controllers."""
+
+    def __init__(self, params: TruckParams) -> None:
+        self.params = params
+        self.system = System(build_graph(params))
+        self.u_static = np.zeros(len(self.system.inputs))
+        self.x_eq = self.system.equilibrium(self.u_static)
+        self.y_eq = self.system.output_values(self.x_eq, self.u_static)
+        self._out = {n: j for j, n in enumerate(self.system.outputs)}
+        self._state = {n: j for j, n in enumerate(self.system.state_names)}
+
+    @classmethod
+    def from_mjcf(cls, path: str | Path | None = None) -> ReducedTruck:
+        """Build from an MJCF file (default: the built-in truck.xml)."""
+        return cls(TruckParams.from_mjcf(path))
+
+    def counts(self) -> dict[str, int]:
+        """States (I momenta, C displacements), sensors, equations and RHS operations of the bond graph."""
+        return self.system.counts()
+
+    # --- analysis ----------------------------------------------------------------------------------
+    def linearize(self) -> tuple[np.ndarray, np.ndarray]:
+        """A, B (continuous time) at static equilibrium, passive; columns of B follow ``system.inputs``."""
+        return self.system.linearize(self.x_eq, self.u_static)
+
+    def eigenvalues(self) -> np.ndarray:
+        """Eigenvalues (1/s) of the passive linearisation without the structural zeros: the bond graph keeps one
+        displacement per mount, so each body on four mounts adds one conserved (pre-stress) combination."""
+        lam = self.system.eigenvalues(self.x_eq, self.u_static)
+        n_zero = len(self.system.invariants(self.x_eq, self.u_static))
+        return lam[np.argsort(np.abs(lam))[n_zero:]]
+
+    def static(self) -> dict[str, float]:
+        """Static forces (N, compression +) and deflections (m, from the unstressed length) of every
+        suspension (``susp_*``), tyre (``tyre_*``), cab and cargo mount (``cab_mount_*``, ``cargo_mount_*``)."""
+        out = {}
+        for w in WHEELS:
+            for label, sub in (("susp", f"susp_{w}"), ("tyre", f"contact_{w}"), ("cab_mount", f"cab_mount_{w}"),
+                               ("cargo_mount", f"cargo_mount_{w}")):  # fmt: skip
+                force_key = "tyre_load" if label == "tyre" else f"{label}_force"
+                out[f"{force_key}_{w}"] = float(self.y_eq[self._out[f"{sub}.force"]])
+                out[f"{label}_defl_{w}"] = float(self.y_eq[self._out[f"{sub}.defl"]])
+        return out
+
+    def energy(self, traj: Trajectory) -> np.ndarray:
+        """Kinetic + spring energy (J) relative to static equilibrium along ``traj`` (gravity's share cancels)."""
+        return self.system.energy(traj.x[:, : self.system.n_energy], self.x_eq)
+
+    # --- simulation --------------------------------------------------------------------------------
+    def controller(self, control: str) -> DiscreteController | None:
+        """The discrete controllers of mode ``control`` (None when passive), per the truck contract."""
+        if control not in CONTROL_MODES:
+            raise BondbenchError(f"reduced truck: unknown control mode '{control}' (valid: {', '.join(CONTROL_MODES)})")
+        laws = CONTROL_MODES[control]
+        if not laws:
+            return None
+        k = self.params.gains
+        ts = 1.0 / k.rate_hz
+        parts = []
+        for w, law in laws.items():
+            meas = f"susp_{w}.defl"
+            gains = (k.pid_kp, k.pid_ki, k.pid_kd) if law == "pid" else (k.p_kp, 0.0, 0.0)
+            # e = r - y with y the deflection from equilibrium and r = 0; the active force is f = -u
+            parts.append(pid(*gains, ts, meas, f"f_act_{w}", ref=float(self.y_eq[self._out[meas]]), sign=-1.0))
+        return combine(*parts)
+
+    def trajectory(self, inputs, duration: float, control: str = "passive", sample_rate: float = 1000.0,
+                   dt: float = 0.5e-3) -> Trajectory:  # fmt: skip
+        """Raw states/outputs from static equilibrium (see :meth:`simulate`)."""
+        ctrl = self.controller(control)
+
+        def system_inputs(t: np.ndarray) -> dict[str, np.ndarray]:
+            given = inputs(t)
+            missing = [n for n in TRUCK_INPUTS if n not in given]
+            if missing:
+                raise BondbenchError(f"reduced truck: inputs lack {', '.join(missing)}")
+            values = {f"road_rate_{w}": given[f"road_rate_{w}"] for w in WHEELS}
+            if ctrl is None:
+                values.update({f"f_act_{w}": np.zeros_like(t) for w in ACTIVE})
+            return values
+
+        return self.system.simulate(self.x_eq, system_inputs, duration, dt, sample_rate, ctrl)
+
+    def simulate(self, inputs, duration: float, control: str = "passive", sample_rate: float = 1000.0,
+                 dt: float = 0.5e-3) -> SimResult:  # fmt: skip
+        """Run from static equilibrium with road inputs ``inputs(t)`` (TRUCK_INPUTS) and controller ``control``.
+
+        Returns every TRUCK_SIGNAL at t = k/sample_rate and the world poses of the bodies; stats hold the wall
+        time of the compiled integration only.
+        """
+        tr = self.trajectory(inputs, duration, control, sample_rate, dt)
+        sig: dict[str, np.ndarray] = {"t": tr.t}
+        for b in BODIES:
+            for dof in ("heave", "roll", "pitch"):
+                sig[f"{b}_{dof}"] = tr.x[:, self._state[f"{b}.{dof}"]].copy()
+        for w in WHEELS:
+            for name, sub in (("susp", f"susp_{w}"), ("tyre", f"contact_{w}")):
+                defl = self._out[f"{sub}.defl"]
+                sig[f"{name}_defl_{w}"] = tr.y[:, defl] - self.y_eq[defl]
+            sig[f"susp_force_{w}"] = tr.y[:, self._out[f"susp_{w}.force"]].copy()
+            sig[f"tyre_load_{w}"] = tr.y[:, self._out[f"contact_{w}.force"]].copy()
+        signals = {n: sig[n] for n in signal_names("truck")}
+        stats = RunStats(tr.wall_time_s, tr.steps, tr.rhs_calls, "rk4", dt)
+        return SimResult("reduced", tr.t, signals, stats, self._poses(tr))
+
+    def _poses(self, tr: Trajectory) -> dict[str, np.ndarray]:
+        poses = {}
+        n = len(tr.t)
+        for name, body in self.params.bodies.items():
+            pose = np.zeros((n, 7))
+            pose[:, :3] = body.pos0
+            if name in BODIES:
+                pose[:, 2] += tr.x[:, self._state[f"{name}.heave"]]
+                half_r = 0.5 * tr.x[:, self._state[f"{name}.roll"]]
+                half_p = 0.5 * tr.x[:, self._state[f"{name}.pitch"]]
+                cr, sr, cp, sp = np.cos(half_r), np.sin(half_r), np.cos(half_p), np.sin(half_p)
+                pose[:, 3:] = np.column_stack([cr * cp, sr * cp, cr * sp, sr * sp])  # roll (x) then pitch (y)
+            else:
+                pose[:, 2] += tr.x[:, self._state[f"{name}.z"]]
+                pose[:, 3] = 1.0
+            poses[name] = pose
+        return poses

@@ -1,0 +1,120 @@
+"""Every number the reduced truck needs, read from the compiled truck MJCF (the single source of truth)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from bondbench.mjcf import model_path
+from bondbench.mjcf.errors import ModelFileError
+from bondbench.mjcf.names import WHEELS
+
+BODIES = ("base", "cab", "cargo")
+MOUNT_KINDS = {  # tendon prefix -> (lower body, its site), (upper body, its site); {w}: the wheel suffix
+    "susp": (("tyre_{w}", "tyre_susp_{w}"), ("base", "base_susp_{w}")),
+    "cab_mount": (("base", "base_cab_{w}"), ("cab", "cab_mount_{w}")),
+    "cargo_mount": (("base", "base_cargo_{w}"), ("cargo", "cargo_mount_{w}")),
+}
+
+
+@dataclass(frozen=True)
+class Body:
+    """A rigid body: mass (kg), roll and pitch inertia (kg m^2), centre of mass at qpos0 (m, world)."""
+
+    mass: float
+    jx: float
+    jy: float
+    pos0: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Mount:
+    """A vertical spring-damper (N/m, N s/m) between ``lower`` and ``upper`` anchors: (body, x, y) offsets (m)
+    of the anchor sites from each body's centre of mass."""
+
+    stiffness: float
+    damping: float
+    lower: tuple[str, float, float]
+    upper: tuple[str, float, float]
+
+
+@dataclass(frozen=True)
+class Gains:
+    """The discrete controllers' sample rate (Hz) and gains (N/m, N/(m s), N s/m)."""
+
+    rate_hz: float
+    pid_kp: float
+    pid_ki: float
+    pid_kd: float
+    p_kp: float
+
+
+@dataclass(frozen=True)
+class TruckParams:
+    """Bodies (base, cab, cargo, tyre_<w>), mounts (susp_<w>, cab_mount_<w>, cargo_mount_<w>), tyre road
+    stiffness/damping, gravity (m/s^2, positive) and controller gains."""
+
+    path: Path
+    gravity: float
+    bodies: dict[str, Body]
+    mounts: dict[str, Mount]
+    tyre_stiffness: float
+    tyre_damping: float
+    gains: Gains
+
+    @classmethod
+    def from_mjcf(cls, path: str | Path | None = None) -> TruckParams:
+        """Compile ``path`` (default: the built-in truck.xml) and read the truck contract's names."""
+        path = Path(path) if path is not None else model_path("truck", "truck.xml")
+        if not path.is_file():
+            raise ModelFileError(f"{path}: no such MJCF file")
+        try:
+            m = mujoco.MjModel.from_xml_path(str(path))
+        except ValueError as err:
+            raise ModelFileError(f"{path}: {' '.join(str(err).split())}") from None
+        d = mujoco.MjData(m)
+        mujoco.mj_kinematics(m, d)
+
+        def ident(kind: mujoco.mjtObj, name: str, what: str) -> int:
+            i = mujoco.mj_name2id(m, kind, name)
+            if i < 0:
+                raise ModelFileError(f"{path}: the truck contract needs {what} '{name}', which is missing")
+            return i
+
+        def numeric(name: str) -> float:
+            i = ident(mujoco.mjtObj.mjOBJ_NUMERIC, name, "custom numeric")
+            return float(m.numeric_data[m.numeric_adr[i]])
+
+        bodies = {}
+        for name in BODIES + tuple(f"tyre_{w}" for w in WHEELS):
+            b = ident(mujoco.mjtObj.mjOBJ_BODY, name, "body")
+            if not np.allclose(m.body_iquat[b], [1, 0, 0, 0]):
+                raise ModelFileError(f"{path}: body '{name}': inertia axes must be the body axes (diaginertia)")
+            bodies[name] = Body(float(m.body_mass[b]), float(m.body_inertia[b][0]), float(m.body_inertia[b][1]),
+                                tuple(float(v) for v in d.xipos[b]))  # fmt: skip
+
+        def anchor(site: str, body: str) -> tuple[str, float, float]:
+            s = ident(mujoco.mjtObj.mjOBJ_SITE, site, "site")
+            b = ident(mujoco.mjtObj.mjOBJ_BODY, body, "body")
+            if m.site_bodyid[s] != b:
+                raise ModelFileError(f"{path}: site '{site}' must belong to body '{body}'")
+            dx, dy, _ = d.site_xpos[s] - d.xipos[b]
+            return body, float(dx), float(dy)
+
+        mounts = {}
+        for kind, ((lo_body, lo_site), (up_body, up_site)) in MOUNT_KINDS.items():
+            for w in WHEELS:
+                tendon = f"{kind}_{w}"
+                t = ident(mujoco.mjtObj.mjOBJ_TENDON, tendon, "tendon")
+                lower = anchor(lo_site.format(w=w), lo_body.format(w=w))
+                upper = anchor(up_site.format(w=w), up_body.format(w=w))
+                mounts[tendon] = Mount(float(np.ravel(m.tendon_stiffness[t])[0]),
+                                       float(np.ravel(m.tendon_damping[t])[0]), lower, upper)  # fmt: skip
+        gains = Gains(*(numeric(n) for n in ("ctrl_rate_hz", "pid_kp", "pid_ki", "pid_kd", "p_kp")))
+        if not gains.rate_hz > 0:
+            raise ModelFileError(f"{path}: custom numeric 'ctrl_rate_hz' must be positive, got {gains.rate_hz}")
+        return cls(path, float(-m.opt.gravity[2]), bodies, mounts, numeric("tyre_stiffness"),
+                   numeric("tyre_damping"), gains)  # fmt: skip
