@@ -10,7 +10,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from bondbench.fullbody.engine import check, step
+from bondbench.fullbody.engine import step
 from bondbench.fullbody.loader_build import build_model, numeric, tyre_geom
 from bondbench.mjcf.errors import BondbenchError, ModelFileError
 from bondbench.mjcf.names import LOADER_INPUTS, WHEELS, signal_names
@@ -18,7 +18,8 @@ from bondbench.mjcf.results import RunStats, SimResult
 from bondbench.mjcf.terrain import Bump, terrain_height
 
 DEFAULT_SCENE = Path(__file__).resolve().parent.parent / "mjcf" / "loader" / "scene.xml"
-SETTLE_TIME = 3.0  # s with the controls at rest; the slowest settled mode (tyre bounce/pitch, ~1.5 Hz) is damped
+SETTLE_TIME = 3.0  # s with the controls at rest and the tyre damping raised by SETTLE_DAMPING, then 0.5 s as is
+SETTLE_DAMPING = 8.0  # tyre modes (zeta ~0.13 as modelled) become about critically damped while settling
 POSE_BODIES = ("rear_frame", "front_frame", "rear_axle", "boom", "bucket", *(f"wheel_{w}" for w in WHEELS), "payload")
 Inputs = Callable[[np.ndarray], dict[str, np.ndarray]]
 
@@ -46,6 +47,7 @@ class Operator:
 @dataclass(frozen=True)
 class _Settled:
     qpos: np.ndarray
+    qvel: np.ndarray
     act: np.ndarray
     com_z: float  # rear-frame centre of mass height (m)
     euler: np.ndarray  # rear frame roll, pitch, yaw (rad)
@@ -98,19 +100,24 @@ class FullLoader:
 
     # ------------------------------------------------------------------ settled state
     def _settle(self) -> _Settled:
+        """Settle with the controls at rest: first with the tyre damping raised (fast decay), then as modelled."""
         if self._settled is None:
             m = self.model
             d = mujoco.MjData(m)
             if m.nkey:
                 mujoco.mj_resetDataKeyframe(m, d, 0)
             d.ctrl[:] = 0.0
-            step(m, d, int(round(SETTLE_TIME / m.opt.timestep)), self.origin)
-            d.qvel[:] = 0.0
-            mujoco.mj_forward(m, d)
-            check(m, d, self.origin)
+            damping = m.pair_solref[:, 1].copy()
+            m.pair_solref[:, 1] = damping * SETTLE_DAMPING
+            try:
+                step(m, d, int(round(SETTLE_TIME / m.opt.timestep)), self.origin)
+            finally:
+                m.pair_solref[:, 1] = damping
+            step(m, d, int(round(0.5 / m.opt.timestep)), self.origin)
             rf = self._body["rear_frame"]
             self._settled = _Settled(
                 qpos=d.qpos.copy(),
+                qvel=d.qvel.copy(),
                 act=d.act.copy(),
                 com_z=float(d.xipos[rf, 2]),
                 euler=_euler(d.xmat[rf].reshape(3, 3)),
@@ -126,6 +133,7 @@ class FullLoader:
         s = self._settle()
         d = mujoco.MjData(self.model)
         d.qpos[:] = s.qpos
+        d.qvel[:] = s.qvel
         d.act[:] = s.act
         mujoco.mj_forward(self.model, d)
         return d
@@ -198,29 +206,15 @@ class FullLoader:
         u = _evaluate(inputs, t_step)
         s = self._settle()
         d = self._settled_data()
-        rolling_radius = float(s.hub_height.mean())
-        op = self.op
-        held = bool(d.eq_active[self._hold])
-        request = float(s.qpos[self._qadr["artic"]])
-        max_step = op.steer_rate * dt
-        limit = float(m.actuator_ctrlrange[self._act["steer"], 1])
+        ctrl = self._commands(u, float(s.qpos[self._qadr["artic"]]), float(s.hub_height.mean()))
+        release = int(np.argmax(u["unload"] >= 0.5)) if (u["unload"] >= 0.5).any() else nsteps
         rec = _Recorder(self, nsteps // per_sample + 1)
         rec.sample(d)
         wall = time.perf_counter()
         for k in range(nsteps):
-            if held and u["unload"][k] >= 0.5:
-                held = False
+            if k == release:
                 d.eq_active[self._hold] = 0
-            factor = op.slow_down(self._payload_mass if held else 0.0)
-            target = np.clip(op.steer_gain * u["steer"][k], -limit, limit)
-            request += np.clip(target - request, -max_step, max_step)
-            a = d.qpos[self._qadr["artic"]]
-            front_ratio = (self.lr + self.lf * np.cos(a)) / (self.lf + self.lr * np.cos(a))
-            d.ctrl[self._act["steer"]] = request
-            d.ctrl[self._act["drive_rear"]] = u["speed"][k] / rolling_radius
-            d.ctrl[self._act["drive_front"]] = u["speed"][k] * front_ratio / rolling_radius
-            d.ctrl[self._act["lift"]] = np.clip(u["lift_lever"][k], -1, 1) * op.lift_speed * factor
-            d.ctrl[self._act["tilt"]] = np.clip(u["tilt_lever"][k], -1, 1) * op.tilt_speed * factor
+            d.ctrl[:] = ctrl[k]
             step(m, d, 1, self.origin)
             if (k + 1) % per_sample == 0:
                 rec.sample(d)
@@ -234,6 +228,28 @@ class FullLoader:
             timestep_s=dt,
         )
         return rec.result(stats)
+
+    def _commands(self, u: dict[str, np.ndarray], artic0: float, rolling_radius: float) -> np.ndarray:
+        """Actuator commands at every step (rows), by the operator model of mjcf/loader/README.md."""
+        m, op, dt = self.model, self.op, self.model.opt.timestep
+        limit = float(m.actuator_ctrlrange[self._act["steer"], 1])
+        target = np.clip(op.steer_gain * u["steer"], -limit, limit)
+        request = np.empty_like(target)
+        r, max_step = artic0, op.steer_rate * dt
+        for k, g in enumerate(target.tolist()):
+            r += min(max(g - r, -max_step), max_step)
+            request[k] = r
+        held = np.cumsum(u["unload"] >= 0.5) == 0
+        factor = np.where(held, op.slow_down(self._payload_mass), op.slow_down(0.0))
+        # the front axle centre runs on radius (lr + lf cos a) / sin a, the rear on (lf + lr cos a) / sin a
+        front_ratio = (self.lr + self.lf * np.cos(request)) / (self.lf + self.lr * np.cos(request))
+        ctrl = np.zeros((len(target), m.nu))
+        ctrl[:, self._act["steer"]] = request
+        ctrl[:, self._act["drive_rear"]] = u["speed"] / rolling_radius
+        ctrl[:, self._act["drive_front"]] = u["speed"] * front_ratio / rolling_radius
+        ctrl[:, self._act["lift"]] = np.clip(u["lift_lever"], -1, 1) * op.lift_speed * factor
+        ctrl[:, self._act["tilt"]] = np.clip(u["tilt_lever"], -1, 1) * op.tilt_speed * factor
+        return ctrl
 
 
 def _evaluate(inputs: Inputs, t: np.ndarray) -> dict[str, np.ndarray]:

@@ -207,6 +207,7 @@ def test_malformed_graphs_and_bad_laws_are_named():
     g2 = BondGraph("bad2")
     g2.one("v")
     g2.bond(g2.se("F", 1.0), "v")
+    g2.bond("v", g2.i("m", 1.0))
     g2.bond("v", g2.c("k", law="k*q + spline(q)", params={"k": 1.0}))
     with pytest.raises(GraphError, match=r"C 'k'.*unknown function 'spline'"):
         System(g2)

@@ -65,12 +65,12 @@
   </default>
 
   <worldbody>
-    <!-- Rear frame: 6400 kg in four parts. Origin at the rear axle centre, 0.74 m up (loaded wheel-centre height). -->
+    <!-- Rear frame: 6800 kg in four parts. Origin at the rear axle centre, 0.74 m up (loaded wheel-centre height). -->
     <body name="rear_frame" pos="0 0 0.74" childclass="loader">
       <freejoint name="rear_frame"/>
-      <geom name="rear_rails" class="visual" pos="0.15 0 0.25" size="1.3 0.42 0.22" mass="2000"/>
-      <geom name="engine" class="visual" pos="-0.75 0 0.75" size="0.65 0.5 0.35" mass="1900"/>
-      <geom name="counterweight" class="visual" pos="-1.55 0 0.35" size="0.25 1.05 0.45" mass="1700"/>
+      <geom name="rear_rails" class="visual" pos="0.15 0 0.25" size="1.3 0.42 0.22" mass="1600"/>
+      <geom name="engine" class="visual" pos="-0.75 0 0.75" size="0.65 0.5 0.35" mass="1800"/>
+      <geom name="counterweight" class="visual" pos="-1.6 0 0.35" size="0.3 1.05 0.45" mass="2600"/>
       <geom name="cab" class="visual" pos="0.85 0 1.55" size="0.6 0.55 0.8" mass="800" rgba="0.3 0.35 0.4 1"/>
       <geom name="rear_hitch" class="steel" pos="1.55 0 0.3" size="0.12 0.3 0.25"/>
       <site name="axle_pivot" pos="0 0 0"/>

@@ -69,9 +69,11 @@ class _Scap:
     def assign(self, k: int, cause: str, origin: str, at: str) -> None:
         if self.cause[k] is not None:
             if self.cause[k] != cause:
+                where = self.forced_at[k]
+                what = {"0": "its effort", "1": "its flow"}.get(self.g.elements[where].kind, "the causality")
                 raise CausalConflictError(
-                    f"{self.g.name}: causal conflict on {self.bond_text(k)}: {self.el(at)} needs the effort "
-                    f"computed by '{cause}', but {self.el(self.origin[k])} already made '{self.cause[k]}' compute it"
+                    f"{self.g.name}: causal conflict at {self.el(where)}: {self.el(self.origin[k])} and "
+                    f"{self.el(origin)} both impose {what} ({self.bond_text(k)})"
                 )
             return
         self.cause[k], self.origin[k], self.forced_at[k] = cause, origin, at
