@@ -21,6 +21,7 @@ from .scenarios import Scenario
 
 MODELS = ("reduced", "fullbody")
 REFERENCE = "fullbody"
+TF_RATE_HZ = 50.0  # poses for the 3D view are logged at this rate; signals at the scenario's sample rate
 
 
 @dataclass(frozen=True)
@@ -66,9 +67,7 @@ class Outcome:
                 "rhs_calls": result.stats.rhs_calls,
             }
         if set(MODELS) <= set(out):
-            out["ratio"] = {
-                "speedup": out["fullbody"]["wall_time_s"] / max(out["reduced"]["wall_time_s"], 1e-12)
-            }
+            out["ratio"] = {"speedup": out["fullbody"]["wall_time_s"] / max(out["reduced"]["wall_time_s"], 1e-12)}
         return out
 
 
@@ -107,9 +106,7 @@ def scenario_inputs(scenario: Scenario):
     return loader_inputs(scenario)
 
 
-def run_truck(
-    scenario: Scenario, models: tuple[str, ...] = MODELS, full_options: dict | None = None
-) -> Outcome:
+def run_truck(scenario: Scenario, models: tuple[str, ...] = MODELS, full_options: dict | None = None) -> Outcome:
     """Run the truck models on ``scenario``; the full model's integrator/timestep may be overridden."""
     inputs = scenario_inputs(scenario)
     results: dict[str, SimResult] = {}
@@ -174,9 +171,7 @@ def compare(outcome: Outcome) -> None:
         return
     for tol in outcome.scenario.tolerances:
         m = by_name[tol.signal]
-        outcome.checks.append(
-            Check(outcome.scenario.name, tol.signal, m.nrmse, tol.nrmse, m.peak_error, m.worst_t)
-        )
+        outcome.checks.append(Check(outcome.scenario.name, tol.signal, m.nrmse, tol.nrmse, m.peak_error, m.worst_t))
 
 
 # ---- MCAP ------------------------------------------------------------------------------------------------
@@ -220,8 +215,9 @@ def write_log(outcome: Outcome, path: Path) -> None:
         for result in outcome.results.values():
             log.write_signals(result)
         model = mujoco.MjModel.from_xml_path(str(model_path(scenario.machine, f"{scenario.machine}.xml")))
+        stride = max(1, round(scenario.sample_rate / TF_RATE_HZ))
         for result in outcome.results.values():
-            log.write_scene(model, result, offset_y=6.0 if result.model == "reduced" else 0.0)
+            log.write_scene(model, result, offset_y=6.0 if result.model == "reduced" else 0.0, stride=stride)
         log.write_metrics(metrics_dict(outcome))
 
 

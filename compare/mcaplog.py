@@ -198,8 +198,9 @@ class RunLog:
             raise LogError(f"{self.path}: metrics are not JSON-serialisable ({err})") from None
         self._add(self._channel(METRICS_TOPIC, METRICS_SCHEMA), 0, text)
 
-    def write_scene(self, model: mujoco.MjModel, result: SimResult, offset_y: float = 0.0) -> None:
-        """``/scene`` entities for the bodies in ``result.poses`` and their ``/tf`` frames at every sample.
+    def write_scene(self, model: mujoco.MjModel, result: SimResult, offset_y: float = 0.0, stride: int = 1) -> None:
+        """``/scene`` entities for the bodies in ``result.poses`` and their ``/tf`` frames at every ``stride``-th
+        sample (the 3D view needs far fewer frames than the plots).
 
         Frames are ``<result.model>/<body>`` under ``world``; body poses are shifted by ``offset_y`` (m) in
         world y so that two models of the same machine stand side by side.
@@ -224,7 +225,7 @@ class RunLog:
         scene = self._channel(SCENE_TOPIC, foxglove.SCENE_UPDATE_SCHEMA)
         self._add(scene, times[0], json.dumps(foxglove.scene_update(entities)))
         tf = self._channel(TF_TOPIC, foxglove.FRAME_TRANSFORMS_SCHEMA)
-        for i, t_ns in enumerate(times):
+        for i, t_ns in list(enumerate(times))[:: max(1, int(stride))]:
             transforms = [
                 foxglove.frame_transform(t_ns, WORLD_FRAME, frame, p[i, :3], p[i, 3:]) for frame, _, p in bodies
             ]

@@ -22,6 +22,7 @@ SETTLE_TIME = 3.0  # s with the controls at rest and the tyre damping raised by 
 SETTLE_DAMPING = 8.0  # tyre modes (zeta ~0.13 as modelled) become about critically damped while settling
 POSE_BODIES = ("rear_frame", "front_frame", "rear_axle", "boom", "bucket", *(f"wheel_{w}" for w in WHEELS), "payload")
 Inputs = Callable[[np.ndarray], dict[str, np.ndarray]]
+Observer = Callable[[mujoco.MjModel, mujoco.MjData], None]
 
 
 @dataclass(frozen=True)
@@ -167,8 +168,9 @@ class FullLoader:
 
     def static(self) -> dict[str, float]:
         """Settled state: tyre loads ``tyre_load_*`` (N), ``total_weight`` (N), whole-machine centre of mass
-        ``com_x`` (m, world), the axle centres ``front_axle_x``/``rear_axle_x`` (m, world), and the settled
-        ``axle_roll``, ``roll``, ``pitch`` (rad)."""
+        ``com_x`` (m, world), the axle centres ``front_axle_x``/``rear_axle_x`` (m, world), the settled
+        ``axle_roll``, ``roll``, ``pitch`` (rad) and ``tyre_compression_*`` (m): unloaded tyre radius minus the
+        hub height above the ground."""
         m = self.model
         d = self._settled_data()
         s = self._settle()
@@ -177,6 +179,8 @@ class FullLoader:
         com_x = float(mass @ d.xipos[1:, 0] / mass.sum())
         wheels = d.site_xpos[self._wheel_sites]
         out = {f"tyre_load_{w}": float(v) for w, v in zip(WHEELS, loads, strict=True)}
+        for w, h in zip(WHEELS, s.hub_height, strict=True):
+            out[f"tyre_compression_{w}"] = float(m.geom_size[m.geom(tyre_geom(w)).id, 0] - h)
         out.update(
             total_weight=float(mass.sum() * -m.opt.gravity[2]),
             com_x=com_x,
@@ -188,10 +192,13 @@ class FullLoader:
         )
         return out
 
-    def simulate(self, inputs: Inputs, duration: float, sample_rate: float = 100.0) -> SimResult:
+    def simulate(
+        self, inputs: Inputs, duration: float, sample_rate: float = 100.0, observer: Observer | None = None
+    ) -> SimResult:
         """Run from the settled state for ``duration`` s under ``inputs`` (names of ``LOADER_INPUTS``).
 
-        Samples at ``sample_rate`` Hz, which must divide the physics rate. Raises
+        Samples at ``sample_rate`` Hz, which must divide the physics rate; ``observer(model, data)``, if given,
+        is called at every sample (for diagnostics beyond the signals). Raises
         :class:`~bondbench.mjcf.errors.BondbenchError` on bad inputs and ``PhysicsError`` if MuJoCo diverges.
         """
         m = self.model
@@ -218,6 +225,8 @@ class FullLoader:
             step(m, d, 1, self.origin)
             if (k + 1) % per_sample == 0:
                 rec.sample(d)
+                if observer is not None:
+                    observer(m, d)
         wall = time.perf_counter() - wall
         integrator = mujoco.mjtIntegrator(m.opt.integrator).name.removeprefix("mjINT_").lower()
         stats = RunStats(

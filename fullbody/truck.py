@@ -105,6 +105,7 @@ class FullTruck:
         self.gains = Gains.from_model(self.model)
         for name in ("ctrl_rate_hz", "p_kp", "pid_kp", "pid_ki", "pid_kd"):
             numeric(self.model, name, origin)
+        self._check_step_stability()
 
     @classmethod
     def from_mjcf(
@@ -169,6 +170,43 @@ class FullTruck:
         for w in WHEELS:
             data.qpos[layout.tyre_qpos[w]] -= press
         static_equilibrium(model, data, layout.free_dofs, EQUILIBRIUM_TOL * weight, name=str(self.origin))
+
+    def _check_step_stability(self) -> None:
+        """Refuse an integrator/timestep whose step map grows a mode the passive truck damps.
+
+        MuJoCo warns only once the state blows past its limits; a mildly unstable step (RK4 at 1 ms, Euler at
+        0.5 ms on this truck) would otherwise return a finite but meaningless trajectory.
+        """
+        model, dt = self.model, float(self.model.opt.timestep)
+        lam = self.eigenvalues()
+        if np.max(lam.real) >= 0.0:
+            return  # the model itself is unstable: the stepping loop reports its divergence
+        if model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4:
+            z = lam * dt
+            growth = np.abs(1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24)
+        else:
+            growth = np.abs(self._step_map_eigenvalues())
+        worst = int(np.argmax(growth))
+        if growth[worst] > 1.0 + 1e-9:
+            fastest = lam[np.argmax(np.abs(lam))]
+            raise BondbenchError(
+                f"{self.origin}: {_integrator_name(model)} at timestep {dt:g} s is numerically unstable for this "
+                f"truck (a step multiplies a damped mode by {growth[worst]:.4g}; fastest mode {fastest:.4g} 1/s); "
+                "use a smaller timestep"
+            )
+
+    def _step_map_eigenvalues(self) -> np.ndarray:
+        """Eigenvalues of one step of the model's own (non-RK4) integrator, truck DOFs only."""
+        model = self.model
+        data = mujoco.MjData(model)
+        data.qpos[:] = self._flat.qpos_eq
+        mujoco.mj_forward(model, data)
+        nx = 2 * model.nv + model.na
+        a = np.zeros((nx, nx))
+        mujoco.mjd_transitionFD(model, data, 1e-6, True, a, None, None, None)
+        free = self._flat.layout.free_dofs
+        keep = np.concatenate([free, model.nv + free])
+        return np.linalg.eigvals(a[np.ix_(keep, keep)])
 
     # ---- public API --------------------------------------------------------------------------------------
 

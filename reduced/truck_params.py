@@ -111,8 +111,8 @@ class TruckParams:
                 t = ident(mujoco.mjtObj.mjOBJ_TENDON, tendon, "tendon")
                 lower = anchor(lo_site.format(w=w), lo_body.format(w=w))
                 upper = anchor(up_site.format(w=w), up_body.format(w=w))
-                mounts[tendon] = Mount(float(np.ravel(m.tendon_stiffness[t])[0]),
-                                       float(np.ravel(m.tendon_damping[t])[0]), lower, upper)  # fmt: skip
+                mounts[tendon] = Mount(float(m.tendon_stiffness[t]),
+                                       float(m.tendon_damping[t]), lower, upper)  # fmt: skip
         gains = Gains(*(numeric(n) for n in ("ctrl_rate_hz", "pid_kp", "pid_ki", "pid_kd", "p_kp")))
         if not gains.rate_hz > 0:
             raise ModelFileError(f"{path}: custom numeric 'ctrl_rate_hz' must be positive, got {gains.rate_hz}")

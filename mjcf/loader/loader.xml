@@ -8,7 +8,7 @@
      x axes run boom pivot -> bucket pin and bucket pin -> lip. Angles are in radians. -->
 <mujoco model="wheel_loader">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.002" integrator="discrete" gravity="0 0 -9.81" cone="elliptic" impratio="100"/>
+  <option timestep="0.0025" integrator="discrete" gravity="0 0 -9.81" cone="elliptic" impratio="100"/>
 
   <custom>
     <!-- Tyres (per tyre): vertical stiffness (N/m) and damping (N s/m); FullLoader turns them into the direct
@@ -79,7 +79,7 @@
       <!-- Oscillating rear axle: 800 kg, rolls about x through the axle centre, +-15 deg with a stiff soft limit;
            small spring and damper inside the range (just enough to settle it). -->
       <body name="rear_axle">
-        <joint name="axle_roll" type="hinge" axis="1 0 0" range="-0.2618 0.2618" stiffness="1e4" damping="3e4"
+        <joint name="axle_roll" type="hinge" axis="1 0 0" range="-0.2618 0.2618" stiffness="1e4" damping="2e3"
                solreflimit="0.005 1" solimplimit="0.95 0.99 0.001 0.5 2"/>
         <geom name="rear_axle_housing" class="dark" size="0.15 0.8 0.15" mass="800"/>
         <site name="wheel_rl" pos="0 1.1 0"/>
@@ -205,7 +205,7 @@
          payload_hold until released (eq_active = 0); it then falls and rests on the ground. -->
     <body name="payload" pos="5.01636 0 0.91099" euler="0 -0.51728 0" childclass="loader">
       <freejoint name="payload"/>
-      <geom name="payload" class="load" size="0.42 1.3 0.28" mass="5500" rgba="0.45 0.33 0.2 1"/>
+      <geom name="payload" class="load" size="0.42 1.3 0.28" mass="5500" group="2" rgba="0.45 0.33 0.2 1"/>
       <site name="payload"/>
     </body>
   </worldbody>
