@@ -20,6 +20,8 @@ from .scenarios import builtin
 TRUCK_SCENARIO = "truck_rig_60kmh_paper"
 # Full-model settings compared: (integrator, timestep s). The MJCF's own <option> is the default.
 TRUCK_SETTINGS: tuple[tuple[str, float], ...] = (
+    ("euler", 5e-4),
+    ("euler", 2.5e-4),
     ("implicitfast", 1e-3),
     ("implicitfast", 5e-4),
     ("implicitfast", 2.5e-4),
@@ -60,9 +62,7 @@ def bench(machine: str = "truck", repeat: int = 3) -> int:
     model = reduced_truck()
 
     def run_reduced():
-        return model.simulate(
-            inputs, scenario.duration, control=scenario.control, sample_rate=scenario.sample_rate
-        )
+        return model.simulate(inputs, scenario.duration, control=scenario.control, sample_rate=scenario.sample_rate)
 
     ref = best_of(repeat, run_reduced)
     counts = model.counts()
@@ -79,9 +79,7 @@ def bench(machine: str = "truck", repeat: int = 3) -> int:
     default = full_truck("vertical")
     default_key = (default.integrator_name, default.timestep)
     for integrator, dt in TRUCK_SETTINGS:
-        label = f"MuJoCo {integrator} {1e3 * dt:g} ms" + (
-            " (default)" if (integrator, dt) == default_key else ""
-        )
+        label = f"MuJoCo {integrator} {1e3 * dt:g} ms" + (" (default)" if (integrator, dt) == default_key else "")
         full = full_truck("vertical", integrator=integrator, timestep=dt)
         try:
             res = best_of(
@@ -115,14 +113,10 @@ def bench(machine: str = "truck", repeat: int = 3) -> int:
                 worst.signal,
             )
         )
-    print(
-        f"bench truck: scenario {TRUCK_SCENARIO} ({scenario.duration:g} s simulated), best of {repeat} warm runs"
-    )
+    print(f"bench truck: scenario {TRUCK_SCENARIO} ({scenario.duration:g} s simulated), best of {repeat} warm runs")
     print("reduced model: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
     print("full model:    " + ", ".join(f"{k} {v}" for k, v in default.counts().items()))
-    print(
-        f"\n{'model / setting':40s} {'wall (s)':>9s} {'RTF':>8s} {'vs reduced':>9s}  worst NRMSE vs reduced"
-    )
+    print(f"\n{'model / setting':40s} {'wall (s)':>9s} {'RTF':>8s} {'vs reduced':>9s}  worst NRMSE vs reduced")
     for r in rows:
         speed = ref.stats.wall_time_s and r.wall_s / ref.stats.wall_time_s
         print(

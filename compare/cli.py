@@ -54,9 +54,7 @@ def build_parser() -> argparse.ArgumentParser:
     run = sub.add_parser("run", help="run one scenario on one or both models and write an MCAP log")
     run.add_argument("machine", choices=["truck", "loader"])
     run.add_argument("--model", choices=["reduced", "fullbody", "both"], default="both")
-    run.add_argument(
-        "--scenario", help="built-in scenario name or scenario file (overrides the options below)"
-    )
+    run.add_argument("--scenario", help="built-in scenario name or scenario file (overrides the options below)")
     run.add_argument("--speed", type=_positive("speed (km/h)"), default=60.0, help="truck speed, km/h")
     run.add_argument("--control", choices=CONTROLS, default="passive")
     run.add_argument("--rig", choices=RIGS, default="vertical")
@@ -67,9 +65,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--out", type=_writable, default=Path("run.mcap"), help="MCAP file to write")
 
     val = sub.add_parser("validate", help="run the validation suite and write a report")
-    val.add_argument(
-        "--machine", choices=["truck", "loader"], action="append", help="only this machine (repeatable)"
-    )
+    val.add_argument("--machine", choices=["truck", "loader"], action="append", help="only this machine (repeatable)")
     val.add_argument("--scenario", action="append", help="only this scenario name or file (repeatable)")
     val.add_argument("--quick", action="store_true", help="one scenario per family")
     val.add_argument("--report", type=Path, default=Path("report"), help="report directory")
@@ -150,9 +146,7 @@ def cmd_scenarios(args: argparse.Namespace) -> int:
 
     for scenario in builtin().values():
         mark = "" if scenario.checked else "  (finding, not checked)"
-        print(
-            f"{scenario.name:40s} {scenario.machine:7s} {scenario.duration:5.1f} s  {scenario.description}{mark}"
-        )
+        print(f"{scenario.name:40s} {scenario.machine:7s} {scenario.duration:5.1f} s  {scenario.description}{mark}")
     if args.signals:
         for machine, signals in SIGNALS.items():
             print(f"\n{machine} signals:")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import hashlib
 import json
 import platform
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from functools import cache
 from importlib import metadata
 from pathlib import Path
@@ -217,6 +217,11 @@ def write_log(outcome: Outcome, path: Path) -> None:
         model = mujoco.MjModel.from_xml_path(str(model_path(scenario.machine, f"{scenario.machine}.xml")))
         stride = max(1, round(scenario.sample_rate / TF_RATE_HZ))
         for result in outcome.results.values():
+            # bodies the scene adds around the machine (road plates, a moving road) are not drawn
+            drawn = {
+                b: p for b, p in result.poses.items() if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, b) >= 0
+            }
+            result = replace(result, poses=drawn)
             log.write_scene(model, result, offset_y=6.0 if result.model == "reduced" else 0.0, stride=stride)
         log.write_metrics(metrics_dict(outcome))
 

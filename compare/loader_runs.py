@@ -63,9 +63,7 @@ def wheel_positions(path: str | None = None) -> dict[str, tuple[float, float]]:
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, model.keyframe("home").id)
     mujoco.mj_kinematics(model, data)
-    return {
-        w: (float(data.site(f"wheel_{w}").xpos[0]), float(data.site(f"wheel_{w}").xpos[1])) for w in WHEELS
-    }
+    return {w: (float(data.site(f"wheel_{w}").xpos[0]), float(data.site(f"wheel_{w}").xpos[1])) for w in WHEELS}
 
 
 def bumps(scenario: Scenario, path: str | None = None) -> tuple:

@@ -33,9 +33,7 @@ def resample(t_from: np.ndarray, values: np.ndarray, t_to: np.ndarray) -> np.nda
     return np.interp(t_to, t_from, values)
 
 
-def compare_signal(
-    signal: str, t: np.ndarray, ref: np.ndarray, other: np.ndarray, floor: float
-) -> SignalMetrics:
+def compare_signal(signal: str, t: np.ndarray, ref: np.ndarray, other: np.ndarray, floor: float) -> SignalMetrics:
     """Metrics of ``other`` against ``ref``, both sampled on ``t``; settling values are the last-10% means."""
     err = other - ref
     rmse = float(np.sqrt(np.mean(err**2)))

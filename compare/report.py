@@ -108,15 +108,11 @@ def overlay(outcome: Outcome, signals: Sequence[str], path: Path, title: str = "
     """Both models' values of ``signals`` against time, one small axis per signal (two columns), as a PNG."""
     ncols = 2 if len(signals) > 3 else 1
     nrows = -(-len(signals) // ncols)
-    fig, axes = plt.subplots(
-        nrows, ncols, figsize=(4.2 * ncols, 1.5 * nrows + 0.7), sharex=True, squeeze=False
-    )
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.2 * ncols, 1.5 * nrows + 0.7), sharex=True, squeeze=False)
     for ax, name in zip(axes.flat, signals, strict=False):
         for model, result in outcome.results.items():
             if name in result.signals:
-                ax.plot(
-                    result.t, result.signals[name], STYLE[model], color=COLORS[model], lw=1.1, label=model
-                )
+                ax.plot(result.t, result.signals[name], STYLE[model], color=COLORS[model], lw=1.1, label=model)
         ax.set_title(name, fontsize=7, pad=2)
         ax.grid(alpha=0.3)
         ax.tick_params(labelsize=6)
@@ -186,8 +182,7 @@ def paper_figures(outcomes: Sequence[Outcome], out: Path) -> list[tuple[str, Pat
     axes[-1, 0].set_xlabel("t (s)", fontsize=7)
     axes[-1, 1].set_xlabel("t (s)", fontsize=7)
     fig.suptitle(
-        "Rear suspension deflection, PID left-rear vs P right-rear; left-rear suspension force "
-        "(seed 002 Figs. 8-17)",
+        "Rear suspension deflection, PID left-rear vs P right-rear; left-rear suspension force (seed 002 Figs. 8-17)",
         fontsize=8,
     )
     fig.tight_layout()

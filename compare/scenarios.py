@@ -187,9 +187,7 @@ class _Reader:
         out = []
         for signal, value in table.items():
             if signal not in known:
-                raise self.fail(
-                    signal, f"unknown {machine} signal (see `bondbench scenarios --signals`)", after
-                )
+                raise self.fail(signal, f"unknown {machine} signal (see `bondbench scenarios --signals`)", after)
             if isinstance(value, bool) or not isinstance(value, int | float) or not 0 < value < 10:
                 raise self.fail(signal, f"tolerance must be a fraction in (0, 10), got {value!r}", after)
             out.append(Tolerance(signal, float(value), floor_for(signal)))
@@ -252,9 +250,7 @@ def load_file(path: str | Path) -> list[Scenario]:
         if machine not in MACHINES:
             raise reader.fail(machine, f"tolerances are grouped by machine ({', '.join(MACHINES)})")
     scenarios: list[Scenario] = []
-    starts = [
-        i + 1 for i, line in enumerate(text.splitlines()) if line.strip() in ("[[scenario]]", "[[sweep]]")
-    ]
+    starts = [i + 1 for i, line in enumerate(text.splitlines()) if line.strip() in ("[[scenario]]", "[[sweep]]")]
     tables = [("scenario", t) for t in _as_list(doc.get("scenario", []))]
     tables += [("sweep", t) for t in _as_list(doc.get("sweep", []))]
     for index, (kind, table) in enumerate(tables):

@@ -115,9 +115,7 @@ def validate(
     print(worst_per_scenario(outcomes))
     for c in analytic:
         print(f"{c.scenario}: {pct(c.nrmse)} <= {pct(c.tolerance)}: {'ok' if c.passed else 'FAIL'}")
-    print(
-        f"\n{len(all_checks) - len(failed)} of {len(all_checks)} checks passed; report: {report_dir / 'report.md'}"
-    )
+    print(f"\n{len(all_checks) - len(failed)} of {len(all_checks)} checks passed; report: {report_dir / 'report.md'}")
     for c in failed:
         print(
             f"FAIL {c.scenario} {c.signal}: NRMSE {pct(c.nrmse)} > {pct(c.tolerance)}, worst miss "

@@ -48,17 +48,18 @@ def step(model: mujoco.MjModel, data: mujoco.MjData, nstep: int = 1, name: str =
 
 
 def check(model: mujoco.MjModel, data: mujoco.MjData, name: str = "") -> None:
-    """Raise :class:`PhysicsError` if MuJoCo warned since the last check, or the state is not finite."""
-    for i in range(int(mujoco.mjtWarning.mjNWARNING)):
-        info = data.warning[i]
-        if info.number > 0:
-            kind = mujoco.mjtWarning(i).name
-            info.number = 0
-            raise PhysicsError(
-                f"{name or 'model'}: MuJoCo warning {kind} (index {info.lastinfo}) at t = {data.time:.6g} s"
-            )
-    if not (np.isfinite(data.qpos).all() and np.isfinite(data.qvel).all()):
-        raise PhysicsError(f"{name or 'model'}: non-finite state at t = {data.time:.6g} s")
+    """Raise :class:`PhysicsError` if MuJoCo warned since the last check.
+
+    MuJoCo's own checks after each step (``mj_checkPos/Vel/Acc``) flag NaN, inf and huge values as
+    ``mjWARN_BADQPOS/BADQVEL/BADQACC``; with autoreset disabled the state is kept, so the warning is final.
+    """
+    counts = data.warning.number
+    if np.count_nonzero(counts):
+        i = int(np.flatnonzero(counts)[0])
+        kind = mujoco.mjtWarning(i).name
+        info = int(data.warning.lastinfo[i])
+        counts[:] = 0
+        raise PhysicsError(f"{name or 'model'}: MuJoCo warning {kind} (index {info}) at t = {data.time:.6g} s")
 
 
 def _one_line(err: Exception) -> str:

@@ -72,7 +72,7 @@ class FullLoader:
         self._body = {name: m.body(name).id for name in POSE_BODIES}
         self._site = {
             name: m.site(name).id
-            for name in ("axle_pivot", "artic_pin", "boom_pivot", "bucket_pin", "bucket_lip", "payload")
+            for name in ("axle_pivot", "boom_pivot", "bucket_pin", "bucket_lip", "payload")
             + ("lift_cyl_base", "boom_lift_pin", "tilt_cyl_base", "crank_tilt_pin")
         }
         self._qadr = {name: m.jnt_qposadr[m.joint(name).id] for name in ("artic", "axle_roll")}
@@ -280,62 +280,81 @@ def _euler(r: np.ndarray) -> np.ndarray:
     return np.array([np.arctan2(r[2, 1], r[2, 2]), np.arcsin(np.clip(-r[2, 0], -1, 1)), np.arctan2(r[1, 0], r[0, 0])])
 
 
-def _plane_angle(v: np.ndarray) -> float:
-    """Angle above the x axis of the x-z components of ``v`` (rad)."""
-    return float(np.arctan2(v[2], v[0]))
-
-
 class _Recorder:
-    """Collects signals and poses at the sample instants."""
+    """Stores the raw state at the sample instants; :meth:`result` turns it into the signals (vectorised)."""
+
+    SITES = ("axle_pivot", "boom_pivot", "bucket_pin", "bucket_lip", "payload", "lift_cyl_base", "boom_lift_pin")
+    SITES += ("tilt_cyl_base", "crank_tilt_pin")
 
     def __init__(self, loader: FullLoader, n: int) -> None:
         self.loader = loader
-        self.names = signal_names("loader")
-        self.signals = {name: np.zeros(n) for name in self.names}
-        self.poses = {name: np.zeros((n, 7)) for name in POSE_BODIES}
+        self.sites = [loader._site[name] for name in self.SITES] + loader._wheel_sites
+        self.bodies = list(loader._body.values())
+        self.rf, self.ff = loader._body["rear_frame"], loader._body["front_frame"]
+        self.t = np.zeros(n)
+        self.q = np.zeros((n, 2))  # artic, axle_roll
+        self.site_pos = np.zeros((n, len(self.sites), 3))
+        self.com_z = np.zeros(n)
+        self.rot = np.zeros((n, 2, 3, 3))  # rear frame, front frame
+        self.front_pos = np.zeros((n, 3))
+        self.pose = np.zeros((n, len(self.bodies), 7))
+        self.loads = np.zeros((n, len(WHEELS)))
+        self.qadr = [loader._qadr["artic"], loader._qadr["axle_roll"]]
         self.i = 0
 
     def sample(self, d: mujoco.MjData) -> None:
-        ld, i = self.loader, self.i
-        s = ld._settle()
-        sig = self.signals
-        rf, ff = ld._body["rear_frame"], ld._body["front_frame"]
-        site = lambda name: d.site_xpos[ld._site[name]]  # noqa: E731
-        euler = _euler(d.xmat[rf].reshape(3, 3)) - s.euler
-        sig["t"][i] = d.time
-        sig["heave"][i] = d.xipos[rf, 2] - s.com_z
-        sig["roll"][i], sig["pitch"][i], sig["yaw"][i] = euler
-        sig["x"][i], sig["y"][i] = site("axle_pivot")[:2]
-        sig["axle_roll"][i] = d.qpos[ld._qadr["axle_roll"]]
-        sig["artic"][i] = d.qpos[ld._qadr["artic"]]
-        rot = d.xmat[ff].reshape(3, 3)
-        local = lambda p: rot.T @ (p - d.xpos[ff])  # noqa: E731
-        pivot, pin, lip = local(site("boom_pivot")), local(site("bucket_pin")), local(site("bucket_lip"))
-        boom = _plane_angle(pin - pivot)
-        sig["boom_angle"][i] = boom
-        sig["bucket_angle"][i] = np.angle(np.exp(1j * (_plane_angle(lip - pin) - boom)))
-        sig["lift_cyl_len"][i] = np.linalg.norm(site("boom_lift_pin") - site("lift_cyl_base"))
-        sig["tilt_cyl_len"][i] = np.linalg.norm(site("crank_tilt_pin") - site("tilt_cyl_base"))
-        load = local(site("payload"))
-        sig["load_x"][i], sig["load_z"][i] = load[0], load[2]
-        defl = s.hub_height - ld._hub_height(d)
-        loads = ld._tyre_loads(d)
-        for j, w in enumerate(WHEELS):
-            sig[f"tyre_defl_{w}"][i] = defl[j]
-            sig[f"tyre_load_{w}"][i] = loads[j]
-        for name, b in ld._body.items():
-            self.poses[name][i, :3] = d.xpos[b]
-            self.poses[name][i, 3:] = d.xquat[b]
+        i = self.i
+        self.t[i] = d.time
+        self.q[i] = d.qpos[self.qadr]
+        self.site_pos[i] = d.site_xpos[self.sites]
+        self.com_z[i] = d.xipos[self.rf, 2]
+        self.rot[i, 0] = d.xmat[self.rf].reshape(3, 3)
+        self.rot[i, 1] = d.xmat[self.ff].reshape(3, 3)
+        self.front_pos[i] = d.xpos[self.ff]
+        self.pose[i, :, :3] = d.xpos[self.bodies]
+        self.pose[i, :, 3:] = d.xquat[self.bodies]
+        self.loads[i] = self.loader._tyre_loads(d)
         self.i += 1
 
     def result(self, stats: RunStats) -> SimResult:
-        n = self.i
-        signals = {k: v[:n] for k, v in self.signals.items()}
-        signals["yaw"] = np.unwrap(signals["yaw"])
-        return SimResult(
-            model="fullbody",
-            t=signals["t"],
-            signals=signals,
-            stats=stats,
-            poses={k: v[:n] for k, v in self.poses.items()},
-        )
+        ld, n = self.loader, self.i
+        s = ld._settle()
+        site = {name: self.site_pos[:n, j] for j, name in enumerate(self.SITES)}
+        wheels = self.site_pos[:n, len(self.SITES) :]
+        rot_r, rot_f = self.rot[:n, 0], self.rot[:n, 1]
+        euler = np.stack([_euler(r) for r in rot_r]) - s.euler
+
+        def local(p: np.ndarray) -> np.ndarray:  # world points -> front frame
+            return np.einsum("nji,nj->ni", rot_f, p - self.front_pos[:n])
+
+        def plane_angle(v: np.ndarray) -> np.ndarray:
+            return np.arctan2(v[:, 2], v[:, 0])
+
+        pivot, pin, lip = local(site["boom_pivot"]), local(site["bucket_pin"]), local(site["bucket_lip"])
+        boom = plane_angle(pin - pivot)
+        load = local(site["payload"])
+        hub = wheels[..., 2] - terrain_height(ld.bumps, wheels[..., 0], wheels[..., 1])
+        sig = {
+            "t": self.t[:n].copy(),
+            "heave": self.com_z[:n] - s.com_z,
+            "roll": euler[:, 0],
+            "pitch": euler[:, 1],
+            "yaw": np.unwrap(euler[:, 2]),
+            "x": site["axle_pivot"][:, 0].copy(),
+            "y": site["axle_pivot"][:, 1].copy(),
+            "axle_roll": self.q[:n, 1].copy(),
+            "artic": self.q[:n, 0].copy(),
+            "boom_angle": boom,
+            "bucket_angle": np.angle(np.exp(1j * (plane_angle(lip - pin) - boom))),
+            "lift_cyl_len": np.linalg.norm(site["boom_lift_pin"] - site["lift_cyl_base"], axis=1),
+            "tilt_cyl_len": np.linalg.norm(site["crank_tilt_pin"] - site["tilt_cyl_base"], axis=1),
+            "load_x": load[:, 0],
+            "load_z": load[:, 2],
+        }
+        for j, w in enumerate(WHEELS):
+            sig[f"tyre_defl_{w}"] = s.hub_height[j] - hub[:, j]
+        for j, w in enumerate(WHEELS):
+            sig[f"tyre_load_{w}"] = self.loads[:n, j].copy()
+        signals = {name: sig[name] for name in signal_names("loader")}
+        poses = {name: self.pose[:n, j].copy() for j, name in enumerate(ld._body)}
+        return SimResult(model="fullbody", t=signals["t"], signals=signals, stats=stats, poses=poses)

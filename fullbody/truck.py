@@ -25,7 +25,7 @@ from bondbench.fullbody.statics import static_equilibrium
 from bondbench.fullbody.truck_control import MODES, Gains, RearControl
 from bondbench.fullbody.truck_scene import Bump, build_drive, build_rig, numeric
 from bondbench.mjcf import model_path
-from bondbench.mjcf.errors import BondbenchError, ModelFileError
+from bondbench.mjcf.errors import BondbenchError, ModelFileError, SimulationError
 from bondbench.mjcf.names import TRUCK_SIGNALS, WHEELS
 from bondbench.mjcf.results import RunStats, SimResult
 
@@ -105,7 +105,7 @@ class FullTruck:
         self.gains = Gains.from_model(self.model)
         for name in ("ctrl_rate_hz", "p_kp", "pid_kp", "pid_ki", "pid_kd"):
             numeric(self.model, name, origin)
-        self._check_step_stability()
+        self._stable_step: bool | None = None
 
     @classmethod
     def from_mjcf(
@@ -172,11 +172,13 @@ class FullTruck:
         static_equilibrium(model, data, layout.free_dofs, EQUILIBRIUM_TOL * weight, name=str(self.origin))
 
     def _check_step_stability(self) -> None:
-        """Refuse an integrator/timestep whose step map grows a mode the passive truck damps.
+        """Refuse (SimulationError) an integrator/timestep whose step map grows a mode the passive truck damps.
 
         MuJoCo warns only once the state blows past its limits; a mildly unstable step (RK4 at 1 ms, Euler at
-        0.5 ms on this truck) would otherwise return a finite but meaningless trajectory.
+        0.5 ms on this truck) would otherwise return a finite but meaningless trajectory. Checked once.
         """
+        if self._stable_step:
+            return
         model, dt = self.model, float(self.model.opt.timestep)
         lam = self.eigenvalues()
         if np.max(lam.real) >= 0.0:
@@ -189,11 +191,12 @@ class FullTruck:
         worst = int(np.argmax(growth))
         if growth[worst] > 1.0 + 1e-9:
             fastest = lam[np.argmax(np.abs(lam))]
-            raise BondbenchError(
+            raise SimulationError(
                 f"{self.origin}: {_integrator_name(model)} at timestep {dt:g} s is numerically unstable for this "
                 f"truck (a step multiplies a damped mode by {growth[worst]:.4g}; fastest mode {fastest:.4g} 1/s); "
                 "use a smaller timestep"
             )
+        self._stable_step = True
 
     def _step_map_eigenvalues(self) -> np.ndarray:
         """Eigenvalues of one step of the model's own (non-RK4) integrator, truck DOFs only."""
@@ -207,6 +210,16 @@ class FullTruck:
         free = self._flat.layout.free_dofs
         keep = np.concatenate([free, model.nv + free])
         return np.linalg.eigvals(a[np.ix_(keep, keep)])
+
+    @property
+    def integrator_name(self) -> str:
+        """The integrator in use: ``euler``, ``implicit``, ``implicitfast`` or ``rk4``."""
+        return _integrator_name(self.model)
+
+    @property
+    def timestep(self) -> float:
+        """The simulation step (s)."""
+        return float(self.model.opt.timestep)
 
     # ---- public API --------------------------------------------------------------------------------------
 
@@ -288,6 +301,7 @@ class FullTruck:
         if self.rig == "drive" and bump is None:
             raise BondbenchError("simulate: the drive-over needs bump = {height, length, speed}")
         road = Bump.from_dict(bump) if self.rig == "drive" else None
+        self._check_step_stability()
         scene = self._scene(road)
         model, layout = scene.model, scene.layout
         dt = float(model.opt.timestep)

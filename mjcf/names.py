@@ -27,9 +27,7 @@ def _per_wheel(prefix: str, unit: str, what: str) -> list[Signal]:
 def _body(prefix: str, what: str) -> list[Signal]:
     p = f"{prefix}_" if prefix else ""
     return [
-        Signal(
-            f"{p}heave", "m", f"{what} vertical displacement of the centre of mass from equilibrium, up +"
-        ),
+        Signal(f"{p}heave", "m", f"{what} vertical displacement of the centre of mass from equilibrium, up +"),
         Signal(f"{p}roll", "rad", f"{what} roll angle from equilibrium, left side up +"),
         Signal(f"{p}pitch", "rad", f"{what} pitch angle from equilibrium, nose down +"),
     ]

@@ -65,6 +65,20 @@ def build_graph(p: TruckParams) -> BondGraph:
     return g
 
 
+def rk4_consistent_rate(t: np.ndarray, road: np.ndarray, rate: np.ndarray) -> np.ndarray:
+    """Road rate (m/s) at RK4 stage times ``t`` (step ends at even indices, midpoints at odd ones), with the
+    midpoint values chosen so that RK4's Simpson quadrature of the rate gives exactly the road height change
+    (m) over every step. For a smooth road this differs from the plain midpoint rate by O(dt^4); at the
+    half-sine bump's rate jumps it keeps the tyre's integrated road displacement exact instead of O(dt) off.
+    """
+    road, rate = np.asarray(road, float), np.asarray(rate, float).copy()
+    if len(t) < 3 or not np.allclose(t[1::2], 0.5 * (t[:-1:2] + t[2::2])):
+        return rate
+    h = t[2] - t[0]
+    rate[1::2] = (6.0 * (road[2::2] - road[:-1:2]) / h - rate[:-1:2] - rate[2::2]) / 4.0
+    return rate
+
+
 class ReducedTruck:
     """The reduced truck: compiled bond graph, static equilibrium and the discrete rear controllers."""
 
@@ -142,7 +156,8 @@ class ReducedTruck:
             missing = [n for n in TRUCK_INPUTS if n not in given]
             if missing:
                 raise BondbenchError(f"reduced truck: inputs lack {', '.join(missing)}")
-            values = {f"road_rate_{w}": given[f"road_rate_{w}"] for w in WHEELS}
+            values = {f"road_rate_{w}": rk4_consistent_rate(t, given[f"road_{w}"], given[f"road_rate_{w}"])
+                      for w in WHEELS}  # fmt: skip
             if ctrl is None:
                 values.update({f"f_act_{w}": np.zeros_like(t) for w in ACTIVE})
             return values

@@ -10,7 +10,7 @@ from bondbench.fullbody.engine import PhysicsError
 from bondbench.fullbody.truck import FullTruck, truck_weight
 from bondbench.fullbody.truck_control import Gains, RearControl
 from bondbench.mjcf import model_path
-from bondbench.mjcf.errors import BondbenchError
+from bondbench.mjcf.errors import BondbenchError, SimulationError
 from bondbench.mjcf.names import WHEELS, signal_names
 
 G = 9.81
@@ -231,8 +231,12 @@ def test_active_force_is_in_the_suspension_force(rig: FullTruck) -> None:
 
 
 def test_unstable_step_is_refused(tmp_path) -> None:
-    with pytest.raises(BondbenchError, match="euler at timestep 0.005 s is numerically unstable"):
-        FullTruck.from_mjcf(integrator="euler", timestep=0.005)
+    for integrator, dt in (("euler", 0.005), ("euler", 0.0005), ("rk4", 0.001)):
+        truck = FullTruck.from_mjcf(integrator=integrator, timestep=dt)
+        assert (truck.integrator_name, truck.timestep) == (integrator, dt)
+        with pytest.raises(SimulationError, match=f"{integrator} at timestep {dt:g} s is numerically unstable"):
+            truck.simulate(random_inputs(1), 0.1, sample_rate=100.0)
+    FullTruck.from_mjcf(integrator="rk4", timestep=0.0005).simulate(random_inputs(1), 0.01)  # stable: runs
     with pytest.raises(BondbenchError, match="integrator: unknown 'rk45'"):
         FullTruck.from_mjcf(integrator="rk45")
     with pytest.raises(BondbenchError, match="does not divide"):

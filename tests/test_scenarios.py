@@ -93,9 +93,7 @@ def test_half_sine_road_front_then_rear_after_wheelbase_over_speed():
     front_on = t[road["road_fl"] > 0]
     rear_on = t[road["road_rl"] > 0]
     assert front_on[0] == pytest.approx(0.0, abs=1e-4) and front_on[-1] == pytest.approx(length / v, abs=1e-4)
-    assert rear_on[0] == pytest.approx(delay, abs=1e-4) and rear_on[-1] == pytest.approx(
-        delay + length / v, abs=1e-4
-    )
+    assert rear_on[0] == pytest.approx(delay, abs=1e-4) and rear_on[-1] == pytest.approx(delay + length / v, abs=1e-4)
     assert road["road_rl"].max() == pytest.approx(height, rel=1e-6)
     np.testing.assert_array_equal(road["road_fl"], road["road_fr"])
     # inside the bump the rate is the derivative of the height
