@@ -51,12 +51,12 @@ def best_of(repeat: int, fn):
     return min(results, key=lambda r: r.stats.wall_time_s)
 
 
-def bench(machine: str = "truck", repeat: int = 3) -> int:
+def bench(machine: str = "truck", repeat: int = 3, mjcf=None) -> int:
     """Print the speed/accuracy table for ``machine``; exit code 0."""
     if machine == "loader":
         from .loader_runs import bench_loader
 
-        return bench_loader(repeat)
+        return bench_loader(repeat, mjcf)
     scenario = builtin()[TRUCK_SCENARIO]
     inputs = scenario.truck_inputs(truck_wheel_x())
     model = reduced_truck()

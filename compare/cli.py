@@ -47,6 +47,13 @@ def _writable(path: str) -> Path:
     return out
 
 
+def _existing(path: str) -> Path:
+    out = Path(path)
+    if not out.is_file():
+        raise argparse.ArgumentTypeError(f"{path}: no such file")
+    return out
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="bondbench", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -63,16 +70,19 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--duration", type=_positive("duration (s)"), default=3.0)
     run.add_argument("--sample-rate", type=_positive("sample rate (Hz)"), default=500.0)
     run.add_argument("--out", type=_writable, default=Path("run.mcap"), help="MCAP file to write")
+    run.add_argument("--mjcf", type=_existing, help="your own loader MJCF (see mjcf/loader/README.md)")
 
     val = sub.add_parser("validate", help="run the validation suite and write a report")
     val.add_argument("--machine", choices=["truck", "loader"], action="append", help="only this machine (repeatable)")
     val.add_argument("--scenario", action="append", help="only this scenario name or file (repeatable)")
     val.add_argument("--quick", action="store_true", help="one scenario per family")
     val.add_argument("--report", type=Path, default=Path("report"), help="report directory")
+    val.add_argument("--mjcf", type=_existing, help="run the loader scenarios on your own loader MJCF")
 
     bench = sub.add_parser("bench", help="speed and accuracy of the models and integrator settings")
     bench.add_argument("--machine", choices=["truck", "loader"], default="truck")
     bench.add_argument("--repeat", type=int, default=3, help="timed repetitions (the best is kept)")
+    bench.add_argument("--mjcf", type=_existing, help="benchmark your own loader MJCF")
 
     scen = sub.add_parser("scenarios", help="list the built-in scenarios")
     scen.add_argument("--signals", action="store_true", help="also list every signal name with its unit")
@@ -121,7 +131,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     if scenario.machine != args.machine:
         raise UsageError(f"scenario {scenario.name} is a {scenario.machine} scenario, not {args.machine}")
     models = MODELS if args.model == "both" else (args.model,)
-    outcome = run(scenario, models, log=args.out)
+    outcome = run(scenario, models, log=args.out, mjcf=args.mjcf)
     print_outcome(outcome)
     print(f"wrote {args.out}")
     return 0
@@ -130,7 +140,12 @@ def cmd_run(args: argparse.Namespace) -> int:
 def cmd_validate(args: argparse.Namespace) -> int:
     from .validate import validate
 
-    return validate(machines=args.machine, names=args.scenario, quick=args.quick, report_dir=args.report)
+    machines = args.machine
+    if args.mjcf is not None:
+        if machines and "truck" in machines:
+            raise UsageError("--mjcf swaps the loader's model; drop --machine truck")
+        machines = ["loader"]
+    return validate(machines=machines, names=args.scenario, quick=args.quick, report_dir=args.report, mjcf=args.mjcf)
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
@@ -138,7 +153,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
     if args.repeat < 1:
         raise UsageError(f"--repeat must be >= 1, got {args.repeat}")
-    return bench(args.machine, repeat=args.repeat)
+    if args.mjcf is not None and args.machine != "loader":
+        raise UsageError("--mjcf swaps the loader's model: use it with --machine loader")
+    return bench(args.machine, repeat=args.repeat, mjcf=args.mjcf)
 
 
 def cmd_scenarios(args: argparse.Namespace) -> int:

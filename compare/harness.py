@@ -13,6 +13,7 @@ from pathlib import Path
 import mujoco
 
 from bondbench.mjcf import model_path
+from bondbench.mjcf.errors import BondbenchError
 from bondbench.mjcf.names import WHEELS
 from bondbench.mjcf.results import SimResult
 
@@ -50,6 +51,7 @@ class Outcome:
     checks: list[Check] = field(default_factory=list)
     counts: dict[str, dict[str, int]] = field(default_factory=dict)
     log_path: Path | None = None
+    mjcf: Path | None = None
 
     @property
     def passed(self) -> bool:
@@ -139,14 +141,21 @@ def run(
     models: tuple[str, ...] = MODELS,
     log: Path | None = None,
     full_options: dict | None = None,
+    mjcf: Path | None = None,
 ) -> Outcome:
-    """Run ``scenario`` on the chosen models, compare them and (if ``log``) write one MCAP file."""
+    """Run ``scenario`` on the chosen models, compare them and (if ``log``) write one MCAP file.
+
+    ``mjcf`` replaces the built-in loader model (a scene or loader file following mjcf/loader/README.md).
+    """
     if scenario.machine == "truck":
+        if mjcf is not None:
+            raise BondbenchError("--mjcf swaps the loader's model; the truck runs its built-in MJCF")
         outcome = run_truck(scenario, models, full_options)
     else:
         from .loader_runs import run_loader
 
-        outcome = run_loader(scenario, models)
+        outcome = run_loader(scenario, models, str(mjcf) if mjcf else None)
+        outcome.mjcf = mjcf
     if log is not None:
         write_log(outcome, Path(log))
         outcome.log_path = Path(log)
@@ -205,7 +214,9 @@ def write_log(outcome: Outcome, path: Path) -> None:
     meta = {
         "scenario": {k: json.dumps(v) if not isinstance(v, str) else v for k, v in asdict(scenario).items()},
         "parameters": {name: json.dumps(c) for name, c in outcome.counts.items()},
-        "mjcf": sha256(mjcf_files(scenario.machine)),
+        "mjcf": sha256(
+            sorted(Path(outcome.mjcf).parent.glob("*.xml")) if outcome.mjcf else mjcf_files(scenario.machine)
+        ),
         "versions": versions(),
     }
     any_result = next(iter(outcome.results.values()))
@@ -214,7 +225,9 @@ def write_log(outcome: Outcome, path: Path) -> None:
         log.write_inputs(t, scenario_inputs(scenario)(t))
         for result in outcome.results.values():
             log.write_signals(result)
-        model = mujoco.MjModel.from_xml_path(str(model_path(scenario.machine, f"{scenario.machine}.xml")))
+        model = mujoco.MjModel.from_xml_path(
+            str(outcome.mjcf or model_path(scenario.machine, f"{scenario.machine}.xml"))
+        )
         stride = max(1, round(scenario.sample_rate / TF_RATE_HZ))
         for result in outcome.results.values():
             # bodies the scene adds around the machine (road plates, a moving road) are not drawn

@@ -130,3 +130,50 @@ def run_loader(scenario: Scenario, models: tuple[str, ...], mjcf: str | None = N
     if set(MODELS) <= set(results):
         compare(outcome)
     return outcome
+
+
+LOADER_BENCH_SCENARIO = "loader_work_cycle"
+LOADER_TIMESTEPS = (1e-3, 5e-3)  # extra full-model timesteps (s) besides the MJCF's own
+
+
+def bench_loader(repeat: int = 3, mjcf: str | None = None) -> int:
+    """Speed of the reduced and full loader on the work cycle, measured in this one process."""
+    from .bench import best_of
+    from .harness import Outcome
+    from .harness import compare as compare_outcome
+    from .report import pct
+    from .scenarios import builtin
+
+    scenario = builtin()[LOADER_BENCH_SCENARIO]
+    inputs = loader_inputs(scenario)
+    path = str(mjcf) if mjcf else None
+    bump_set = bumps(scenario, path)
+    red_model = reduced_loader(path, bump_set)
+    full_model = full_loader(path, bump_set)
+    red = best_of(repeat, lambda: red_model.simulate(inputs, scenario.duration, sample_rate=scenario.sample_rate))
+    full = best_of(repeat, lambda: full_model.simulate(inputs, scenario.duration, sample_rate=scenario.sample_rate))
+    outcome = Outcome(scenario, {"reduced": red, "fullbody": full})
+    compare_outcome(outcome)
+    print(f"bench loader: scenario {scenario.name} ({scenario.duration:g} s simulated), best of {repeat} warm runs")
+    print("reduced model: " + ", ".join(f"{k} {v}" for k, v in red_model.counts().items()))
+    print("full model:    " + ", ".join(f"{k} {v}" for k, v in full_model.counts().items()))
+    print(f"\n{'model / setting':40s} {'wall (s)':>9s} {'RTF':>8s} {'vs reduced':>10s}  worst check (NRMSE)")
+    rows = [
+        ("reduced bond graph", red, None),
+        (f"MuJoCo {full.stats.integrator} {1e3 * full.stats.timestep_s:g} ms (default)", full, outcome),
+    ]
+    for dt in LOADER_TIMESTEPS:
+        if abs(dt - full.stats.timestep_s) < 1e-12:
+            continue
+        other = full_loader(path, bump_set, dt)
+        res = best_of(1, lambda o=other: o.simulate(inputs, scenario.duration, sample_rate=scenario.sample_rate))
+        out = Outcome(scenario, {"reduced": red, "fullbody": res})
+        compare_outcome(out)
+        rows.append((f"MuJoCo {res.stats.integrator} {1e3 * dt:g} ms", res, out))
+    for label, res, out in rows:
+        wall = res.stats.wall_time_s
+        worst = max(out.checks, key=lambda c: c.nrmse / c.tolerance) if out and out.checks else None
+        note = f"{worst.signal} {pct(worst.nrmse)} (reduced vs this)" if worst else "-"
+        print(f"{label:40s} {wall:9.4f} {scenario.duration / wall:8.1f} {wall / red.stats.wall_time_s:9.1f}x  {note}")
+    print(f"\nspeed ratio, full (default) / reduced: {full.stats.wall_time_s / red.stats.wall_time_s:.0f}x")
+    return 0

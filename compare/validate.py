@@ -75,6 +75,7 @@ def validate(
     names: Sequence[str] | None = None,
     quick: bool = False,
     report_dir: Path = Path("report"),
+    mjcf: Path | None = None,
 ) -> int:
     """Run the suite, write ``report_dir/report.md`` with plots and MCAP logs; 0 if everything passed."""
     scenarios = select(machines, names, quick)
@@ -90,7 +91,7 @@ def validate(
     started = time.perf_counter()
     for i, scenario in enumerate(scenarios, start=1):
         t0 = time.perf_counter()
-        outcome = run(scenario, log=logs / f"{scenario.name}.mcap")
+        outcome = run(scenario, log=logs / f"{scenario.name}.mcap", mjcf=mjcf if scenario.machine == "loader" else None)
         outcomes.append(outcome)
         if outcome.checks:
             worst = max(outcome.checks, key=lambda c: c.nrmse / c.tolerance)

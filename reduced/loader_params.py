@@ -21,6 +21,7 @@ from .loader_linkage import Linkage
 
 BODIES = ("rear_frame", "rear_axle", "front_frame", "payload", *(f"wheel_{w}" for w in WHEELS))
 JOINTS = ("axle_roll", "artic", "lift_cyl", "tilt_cyl")
+ACTUATORS = ("steer", "lift", "tilt")  # read for their response time only
 NUMERICS = ("tyre_stiffness", "tyre_damping", "steer_gain", "steer_rate", "lift_speed", "tilt_speed", "k_load",
             "payload_rated_mass")  # fmt: skip
 SITES = {  # site -> the body it must belong to (None: any)
@@ -36,7 +37,8 @@ POSITIVE = ("tyre_stiffness", "tyre_damping", "steer_rate", "payload_rated_mass"
 class Operator:
     """The operator model both loader models compute alike (README "Operator model"): articulation request
     gain and rate (rad/s) and its limit (rad); piston speeds at full lever (m/s), the load slow-down factor and
-    rated mass (kg); cylinder strokes as (min, max) extension from the qpos0 length (m)."""
+    rated mass (kg); cylinder strokes as (min, max) extension from the qpos0 length (m); the response time (s)
+    of each hydraulic drive to its command: kv/kp of its actuator (the ramp lag of a PD servo)."""
 
     steer_gain: float
     steer_rate: float
@@ -47,6 +49,9 @@ class Operator:
     payload_rated_mass: float
     lift_stroke: tuple[float, float]
     tilt_stroke: tuple[float, float]
+    steer_lag: float
+    lift_lag: float
+    tilt_lag: float
 
 
 @dataclass(frozen=True)
@@ -116,7 +121,7 @@ def _check_contract(m: mujoco.MjModel, path: Path) -> None:
     """Raise one :class:`ModelFileError` listing every missing or misplaced name of the contract."""
     problems = []
     for kind, names in ((mujoco.mjtObj.mjOBJ_BODY, BODIES), (mujoco.mjtObj.mjOBJ_JOINT, JOINTS),
-                        (mujoco.mjtObj.mjOBJ_NUMERIC, NUMERICS)):  # fmt: skip
+                        (mujoco.mjtObj.mjOBJ_ACTUATOR, ACTUATORS), (mujoco.mjtObj.mjOBJ_NUMERIC, NUMERICS)):  # fmt: skip
         what = kind.name.removeprefix("mjOBJ_").lower()
         problems += [f"{what} '{n}'" for n in names if mujoco.mj_name2id(m, kind, n) < 0]
     for site, body in SITES.items():
@@ -130,6 +135,12 @@ def _check_contract(m: mujoco.MjModel, path: Path) -> None:
     bad = [n for n in POSITIVE if not m.numeric(n).data[0] > 0]
     if bad:
         raise ModelFileError(f"{path}: custom numeric(s) {', '.join(bad)} must be > 0")
+
+
+def _response_time(m: mujoco.MjModel, name: str) -> float:
+    """kv/kp (s) of a servo actuator (bias -kp q - kv qdot); 0 for any other actuator."""
+    bias = m.actuator(name).biasprm
+    return float(bias[2] / bias[1]) if bias[1] < 0 and bias[2] <= 0 else 0.0
 
 
 def _inertia_about(m: mujoco.MjModel, d: mujoco.MjData, bodies: list[int], point: np.ndarray) -> np.ndarray:
@@ -206,6 +217,7 @@ def _read(m: mujoco.MjModel, d: mujoco.MjData, path: Path) -> LoaderParams:
         payload_rated_mass=numeric("payload_rated_mass"),
         lift_stroke=tuple(float(v) for v in m.jnt_range[joint("lift_cyl").id]),
         tilt_stroke=tuple(float(v) for v in m.jnt_range[joint("tilt_cyl").id]),
+        **{f"{n}_lag": _response_time(m, n) for n in ACTUATORS},
     )
     front = (wheels["fl"] + wheels["fr"]) / 2
     rear = (wheels["rl"] + wheels["rr"]) / 2

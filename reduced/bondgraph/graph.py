@@ -97,10 +97,18 @@ class BondGraph:
             raise GraphError(f"{self.name}: I '{name}' needs a positive mass, got {mass}")
         return self._add(Element(name, "I", float(mass)))
 
-    def c(self, name: str, stiffness: float | None = None, law: str | None = None, params: dict | None = None) -> str:
-        """Capacitance: linear e = stiffness*q (N/m), or a nonlinear law e(q) written in ``q``."""
+    def c(
+        self,
+        name: str,
+        stiffness: float | None = None,
+        law: str | None = None,
+        params: dict | None = None,
+        signals: dict | None = None,
+    ) -> str:
+        """Capacitance: linear e = stiffness*q (N/m), or a nonlinear law e(q) written in ``q`` (which may also
+        read inputs and sensors through ``signals``)."""
         _one_of(self.name, name, stiffness, law)
-        return self._add(Element(name, "C", _opt_float(stiffness), law=law, params=params or {}))
+        return self._add(Element(name, "C", _opt_float(stiffness), law=law, params=params or {}, signals=signals or {}))
 
     def r(
         self,
@@ -109,10 +117,14 @@ class BondGraph:
         law: str | None = None,
         inverse: str | None = None,
         params: dict | None = None,
+        signals: dict | None = None,
     ) -> str:
-        """Resistance: linear e = resistance*f (N s/m), or a law e(f) in ``f`` with optional inverse f(e) in ``e``."""
+        """Resistance: linear e = resistance*f (N s/m), or a law e(f) in ``f`` with optional inverse f(e) in ``e``;
+        laws may also read inputs and sensors through ``signals`` (e.g. a damping that depends on a position)."""
         _one_of(self.name, name, resistance, law)
-        return self._add(Element(name, "R", _opt_float(resistance), law=law, inverse=inverse, params=params or {}))
+        el = Element(name, "R", _opt_float(resistance), law=law, inverse=inverse, params=params or {},
+                     signals=signals or {})  # fmt: skip
+        return self._add(el)
 
     def tf(self, name: str, modulus: float) -> str:
         """Transformer, f2 = modulus*f1 and e1 = modulus*e2 (port 1: bond in, port 2: bond out)."""
