@@ -87,9 +87,11 @@ def build_parser() -> argparse.ArgumentParser:
     scen = sub.add_parser("scenarios", help="list the built-in scenarios")
     scen.add_argument("--signals", action="store_true", help="also list every signal name with its unit")
 
+    from . import check as check_cmd
     from . import inspect as inspect_cmd
 
     inspect_cmd.add_parser(sub)
+    check_cmd.add_parser(sub)
     return parser
 
 
@@ -180,6 +182,10 @@ def main(argv: list[str] | None = None) -> int:
             from . import inspect as inspect_cmd
 
             return inspect_cmd.run(args)
+        if args.command == "check":
+            from . import check as check_cmd
+
+            return check_cmd.run(args)
         return handler[args.command](args)
     except (BondbenchError, ScenarioError) as err:
         print(f"bondbench: error: {err}", file=sys.stderr)

@@ -189,7 +189,7 @@ def run(args: argparse.Namespace) -> int:
             plot(log, [s.strip() for s in args.plot.split(",") if s.strip()], args.out)
             print(f"wrote {args.out}")
     except BondbenchError as err:
-        print(f"bondbench inspect: {err}", file=sys.stderr)
+        print(f"bondbench: error: inspect: {err}", file=sys.stderr)
         return 2
     return 0
 

@@ -114,10 +114,25 @@ def full_loader(path: str | None = None, bump_set: tuple = (), timestep: float |
     return FullLoader.from_mjcf(path, timestep=timestep, bumps=bump_set)
 
 
+@cache
+def require_contract(path: str) -> None:
+    """A user's loader MJCF must pass `bondbench check` before either model runs on it (one-line error)."""
+    from bondbench.mjcf.errors import ModelFileError
+
+    from .check import check_file
+
+    problems = check_file(path)
+    if problems:
+        more = f" (and {len(problems) - 1} more: run `bondbench check {path}`)" if len(problems) > 1 else ""
+        raise ModelFileError(f"{problems[0]}{more}")
+
+
 def run_loader(scenario: Scenario, models: tuple[str, ...], mjcf: str | None = None):
     """Both loader models on ``scenario`` (the full model is the reference)."""
     from .harness import MODELS, Outcome, compare
 
+    if mjcf is not None:
+        require_contract(mjcf)
     inputs = loader_inputs(scenario)
     bump_set = bumps(scenario, mjcf)
     results, counts = {}, {}

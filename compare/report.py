@@ -83,6 +83,21 @@ def worst_per_scenario(outcomes: Sequence[Outcome]) -> str:
     return "\n".join(lines)
 
 
+def size(counts: dict[str, int], keys: Sequence[str]) -> str:
+    """The model-size figures that matter, e.g. 'states 29, equations 74'."""
+    return ", ".join(f"{k} {counts[k]}" for k in keys if k in counts)
+
+
+def all_signals_table(outcome: Outcome) -> str:
+    """Every compared signal of one run (checked or not): NRMSE, peak error and when."""
+    checked = {c.signal: c for c in outcome.checks}
+    lines = ["| signal | NRMSE | peak error | worst at (s) | tolerance |", "|---|---:|---:|---:|---:|"]
+    for m in outcome.metrics:
+        tol = pct(checked[m.signal].tolerance) if m.signal in checked else "-"
+        lines.append(f"| {m.signal} | {pct(m.nrmse)} | {m.peak_error:.3g} | {m.worst_t:.2f} | {tol} |")
+    return "\n".join(lines)
+
+
 def speed_table(outcomes: Sequence[Outcome]) -> str:
     """States/DOF of each model, wall time, real-time factor and the speed ratio, per scenario."""
     lines = [
@@ -94,8 +109,8 @@ def speed_table(outcomes: Sequence[Outcome]) -> str:
         sp = o.speed()
         if "ratio" not in sp:
             continue
-        red = ", ".join(f"{k} {v}" for k, v in o.counts.get("reduced", {}).items())
-        full = ", ".join(f"{k} {v}" for k, v in o.counts.get("fullbody", {}).items())
+        red = size(o.counts.get("reduced", {}), ("states", "equations", "operations"))
+        full = size(o.counts.get("fullbody", {}), ("dof", "constraint_rows", "constraints", "contacts"))
         lines.append(
             f"| {o.scenario.name} | {red} | {full} | {sp['reduced']['wall_time_s']:.4f} | "
             f"{sp['reduced']['real_time_factor']:.0f} | {sp['fullbody']['wall_time_s']:.4f} | "

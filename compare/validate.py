@@ -12,10 +12,15 @@ import numpy as np
 from bondbench.mjcf.errors import BondbenchError
 
 from .harness import Check, Outcome, full_truck, reduced_truck, run
+from .report import all_signals_table, paper_figures, pct, relpath, speed_table, summary_table, worst_per_scenario
 from .report import overlay as overlay_plot
-from .report import paper_figures, pct, relpath, speed_table, summary_table, worst_per_scenario
 from .scenarios import Scenario, builtin, resolve
 
+# Besides the checked signals, each overlay plot shows these (what the reduced model gives up, in pictures).
+EXTRA_PLOTS = {
+    "truck": ("base_heave", "base_pitch", "susp_defl_rl", "susp_defl_rr", "tyre_load_fl", "tyre_load_rl"),
+    "loader": ("heave", "pitch", "roll", "axle_roll", "artic", "boom_angle", "bucket_angle", "load_x"),
+}
 QUICK = ("truck_rig_60kmh_paper", "truck_drive_60kmh_passive")
 EIGEN_TOLERANCE = 0.01  # relative, SPEC §4: natural frequencies of the two truck models within 1%
 
@@ -175,9 +180,11 @@ def write_report(
         "",
     ]
     for o in outcomes:
-        signals = [t.signal for t in o.scenario.tolerances] or [m.signal for m in o.metrics][:12]
         if len(o.results) < 2:
             continue
+        compared = {m.signal for m in o.metrics}
+        wanted = [t.signal for t in o.scenario.tolerances] + list(EXTRA_PLOTS[o.scenario.machine])
+        signals = [name for name in dict.fromkeys(wanted) if name in compared][:14]
         path = overlay_plot(o, signals, plots / f"{o.scenario.name}.png")
         lines += [
             f"### {o.scenario.name}",
@@ -189,6 +196,8 @@ def write_report(
             f"Log: `{relpath(o.log_path, out) if o.log_path else '-'}`",
             "",
         ]
+        if o.scenario.machine == "loader":
+            lines += ["<details><summary>every signal</summary>", "", all_signals_table(o), "", "</details>", ""]
     path = out / "report.md"
     path.write_text("\n".join(lines), encoding="utf-8")
     return path

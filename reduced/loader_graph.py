@@ -4,16 +4,18 @@
   with their I's); a point's upward velocity is v + wx*y' - wy*x' with lever arms (x', y') in MTFs.
 * Wheel anchors: Table I of seed 000, each half turned by alpha/2 about the centre of mass,
   x = sx d cos(beta + sy alpha/2), y = sy d sin(beta + sy alpha/2) (sx, sy: the signs of the anchor at
-  alpha = 0): MTFs modulated by the input ``artic``.
+  alpha = 0): MTFs modulated by the inputs ``cos_half_artic`` and ``sin_half_artic`` (cos and sin of alpha/2,
+  sampled once per run, so the RHS evaluates no trigonometry for them).
 * Tyres: the core's tyre sub-model (spring-damper driven by the road rate ``road_rate_<w>``) on each anchor.
 * Oscillating rear axle: roll inertia on ``axle.w`` (absolute roll rate about the axle line), a 0-junction
   ``axle.rel0`` taking away the chassis' own rotation about that line, leaving the relative roll
   ``axle.rel`` with its spring-damper (small inside the range, very stiff beyond it). Each rear wheel adds
   +-half_track * relative roll rate to its anchor: the two rear deflections are opposite (X_l = -X_r) and the
   pivot moves with their average.
-* Weights as effort sources at their points, in local axes: the machine's at its centre of mass, the
-  payload's at the load point (inputs ``payload_x/y/z`` from the linkage, its weight the input
-  ``payload_weight``), the lever arms modulated by the chassis roll and pitch (Fig. 18).
+* Weights as effort sources at their points, in local axes: the frame's at its centre of mass, the
+  implement's (boom and bucket) at theirs and the payload's at the load point (inputs ``implement_x/y/z`` and
+  ``payload_x/y/z`` from the linkage, the payload's weight the input ``payload_weight``), the lever arms
+  modulated by the chassis roll and pitch (Fig. 18).
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ AXLE_DAMPING = "c*f + (cl*f if abs(th) > lim else 0.0)"
 ROLL_LEVER = "y*cos(r) - z*sin(r)"  # lateral lever of a body point (0, y, z) after roll r
 PITCH_LEVER = "-(x*cos(p) + z*sin(p))"  # minus the forward lever of (x, 0, z) after pitch p
 ORIENTATION = {"r": "chassis.roll", "p": "chassis.pitch"}
+HALF_ARTIC = {"c": "cos_half_artic", "s": "sin_half_artic"}  # inputs: cos and sin of alpha/2
 
 
 def table_one(anchor: tuple[float, float]) -> dict[str, float]:
@@ -63,8 +66,8 @@ def build_graph(p: LoaderParams) -> BondGraph:
     g.one("axle.w")
     g.bond("axle.w", g.i("axle.J", a.inertia))
     g.bond("axle.w", g.zero("axle.rel0"))
-    for axis, modulus in (("wx", "-cos(0.5*a)"), ("wy", "sin(0.5*a)")):  # the chassis rate about the axle line
-        mtf = g.mtf(f"axle.from_{axis}", modulus, signals={"a": "artic"})
+    for axis, modulus in (("wx", "-c"), ("wy", "s")):  # the chassis rate about the axle line
+        mtf = g.mtf(f"axle.from_{axis}", modulus, signals=HALF_ARTIC)
         g.bond(f"chassis.{axis}", mtf)
         g.bond(mtf, "axle.rel0")
     g.bond("axle.rel0", g.one("axle.rel"))
@@ -73,11 +76,12 @@ def build_graph(p: LoaderParams) -> BondGraph:
     damping = {"c": a.damping, "cl": a.limit_damping, "lim": a.limit}
     g.bond("axle.rel", g.r("axle.c", law=AXLE_DAMPING, params=damping, signals={"th": "axle.angle"}))
 
-    anchor_x = "sx*d*cos(beta + sy*0.5*a)"
-    anchor_y = "sy*d*sin(beta + sy*0.5*a)"
+    anchor_x = "sx*d*(cb*c - sy*sb*s)"  # sx d cos(beta + sy alpha/2)
+    anchor_y = "sy*d*(sb*c + sy*cb*s)"  # sy d sin(beta + sy alpha/2)
     for w, anchor in p.anchors.items():
-        params = table_one(anchor)
-        port = _point(g, w, anchor_y, f"-{anchor_x}", params, {"a": "artic"})
+        t = table_one(anchor)
+        params = {**t, "cb": math.cos(t["beta"]), "sb": math.sin(t["beta"])}
+        port = _point(g, w, anchor_y, f"-({anchor_x})", params, HALF_ARTIC)
         if w[0] == "r":
             side = g.tf(f"axle.arm_{w}", a.half_track if w[1] == "l" else -a.half_track)
             g.bond("axle.rel", side)
@@ -85,12 +89,12 @@ def build_graph(p: LoaderParams) -> BondGraph:
         g.add(f"tyre_{w}", tyre(p.tyre_stiffness, p.tyre_damping, road_rate=f"road_rate_{w}"))
         g.bond(f"tyre_{w}.hub", port)
 
-    xm, _, zm = p.machine_com
-    machine = {"x": xm, "y": 0.0, "z": zm}
-    weight = _point(g, "machine", ROLL_LEVER, PITCH_LEVER, machine, ORIENTATION)
-    g.bond(weight, g.se("machine_weight", p.machine_mass * p.gravity))
-    load = _point(g, "payload", ROLL_LEVER, PITCH_LEVER, {},
-                  {**ORIENTATION, "x": "payload_x", "y": "payload_y", "z": "payload_z"})  # fmt: skip
-    g.bond(load, g.se("payload_weight", "payload_weight"))
+    xf, yf, zf = p.frame_com
+    weight = _point(g, "frame", ROLL_LEVER, PITCH_LEVER, {"x": xf, "y": yf, "z": zf}, ORIENTATION)
+    g.bond(weight, g.se("frame_weight", p.frame_mass * p.gravity))
+    implement = p.linkage.boom_mass + p.linkage.bucket_mass
+    for name, weight in (("implement", implement * p.gravity), ("payload", "payload_weight")):
+        point = {**ORIENTATION, "x": f"{name}_x", "y": f"{name}_y", "z": f"{name}_z"}
+        port = _point(g, name, ROLL_LEVER, PITCH_LEVER, {}, point)
+        g.bond(port, g.se(f"{name}_weight", weight))
     return g
-

@@ -7,6 +7,7 @@ machine's centre of mass, payload included, in the rear-frame axes (m).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -19,9 +20,9 @@ from bondbench.mjcf.names import WHEELS
 
 from .loader_linkage import Linkage
 
-BODIES = ("rear_frame", "rear_axle", "front_frame", "payload", *(f"wheel_{w}" for w in WHEELS))
+BODIES = ("rear_frame", "rear_axle", "front_frame", "boom", "bucket", "payload", *(f"wheel_{w}" for w in WHEELS))
 JOINTS = ("axle_roll", "artic", "lift_cyl", "tilt_cyl")
-ACTUATORS = ("steer", "lift", "tilt")  # read for their response time only
+ACTUATORS = ("steer", "lift", "tilt")  # read for their servo stiffness and response time only
 NUMERICS = ("tyre_stiffness", "tyre_damping", "steer_gain", "steer_rate", "lift_speed", "tilt_speed", "k_load",
             "payload_rated_mass")  # fmt: skip
 SITES = {  # site -> the body it must belong to (None: any)
@@ -38,7 +39,8 @@ class Operator:
     """The operator model both loader models compute alike (README "Operator model"): articulation request
     gain and rate (rad/s) and its limit (rad); piston speeds at full lever (m/s), the load slow-down factor and
     rated mass (kg); cylinder strokes as (min, max) extension from the qpos0 length (m); the response time (s)
-    of each hydraulic drive to its command: kv/kp of its actuator (the ramp lag of a PD servo)."""
+    of each hydraulic drive to its command: kv/kp of its actuator (the ramp lag of a PD servo); the cylinders'
+    stiffness (N/m): kp of their actuators (a held load shortens a cylinder by force/stiffness)."""
 
     steer_gain: float
     steer_rate: float
@@ -52,6 +54,8 @@ class Operator:
     steer_lag: float
     lift_lag: float
     tilt_lag: float
+    lift_stiffness: float
+    tilt_stiffness: float
 
 
 @dataclass(frozen=True)
@@ -72,7 +76,8 @@ class Axle:
 @dataclass(frozen=True)
 class LoaderParams:
     """The reduced loader's numbers: rigid chassis (mass kg, roll/pitch inertia kg m^2 about the centre of mass,
-    the axle's roll inertia excluded), its weights, anchor points, tyres, axle, linkage and operator model."""
+    the axle's roll inertia excluded), its weights (the frame's fixed, the implement's and the payload's moving
+    with the linkage), anchor points, tyres, axle, linkage and operator model."""
 
     path: Path
     gravity: float
@@ -80,8 +85,8 @@ class LoaderParams:
     jx: float
     jy: float
     com: tuple[float, float, float]  # world, qpos0 (m)
-    machine_mass: float  # without the payload (kg)
-    machine_com: tuple[float, float, float]  # machine without payload, from the centre of mass (m)
+    frame_mass: float  # the machine without payload and implement (boom, bucket and what they carry) (kg)
+    frame_com: tuple[float, float, float]  # its centre of mass, from the whole machine's (m)
     payload_mass: float
     anchors: dict[str, tuple[float, float]]  # wheel -> (x, y) from the centre of mass at alpha = 0 (m)
     wheel_z: dict[str, float]  # wheel centre heights at qpos0 (m, world)
@@ -120,8 +125,9 @@ class LoaderParams:
 def _check_contract(m: mujoco.MjModel, path: Path) -> None:
     """Raise one :class:`ModelFileError` listing every missing or misplaced name of the contract."""
     problems = []
-    for kind, names in ((mujoco.mjtObj.mjOBJ_BODY, BODIES), (mujoco.mjtObj.mjOBJ_JOINT, JOINTS),
-                        (mujoco.mjtObj.mjOBJ_ACTUATOR, ACTUATORS), (mujoco.mjtObj.mjOBJ_NUMERIC, NUMERICS)):  # fmt: skip
+    kinds = ((mujoco.mjtObj.mjOBJ_BODY, BODIES), (mujoco.mjtObj.mjOBJ_JOINT, JOINTS),
+             (mujoco.mjtObj.mjOBJ_ACTUATOR, ACTUATORS), (mujoco.mjtObj.mjOBJ_NUMERIC, NUMERICS))  # fmt: skip
+    for kind, names in kinds:
         what = kind.name.removeprefix("mjOBJ_").lower()
         problems += [f"{what} '{n}'" for n in names if mujoco.mj_name2id(m, kind, n) < 0]
     for site, body in SITES.items():
@@ -132,15 +138,26 @@ def _check_contract(m: mujoco.MjModel, path: Path) -> None:
             problems.append(f"site '{site}' on body '{body}'")
     if problems:
         raise ModelFileError(f"{path}: the loader contract needs {', '.join(problems)}, missing")
-    bad = [n for n in POSITIVE if not m.numeric(n).data[0] > 0]
+    bad = [f"custom numeric '{n}' must be > 0" for n in POSITIVE if not m.numeric(n).data[0] > 0]
+    axle = m.joint("axle_roll")
+    for what, value in (("stiffness", m.jnt_stiffness[axle.id]), ("damping", m.dof_damping[axle.dofadr[0]])):
+        if not (np.isfinite(value) and value >= 0):
+            bad.append(f"joint 'axle_roll': {what} {value:g} must be finite and >= 0")
+    for name in JOINTS:
+        low, high = m.jnt_range[m.joint(name).id]
+        if not low < high:
+            bad.append(f"joint '{name}': range [{low:g}, {high:g}] is reversed or empty")
     if bad:
-        raise ModelFileError(f"{path}: custom numeric(s) {', '.join(bad)} must be > 0")
+        raise ModelFileError(f"{path}: {'; '.join(bad)}")
 
 
-def _response_time(m: mujoco.MjModel, name: str) -> float:
-    """kv/kp (s) of a servo actuator (bias -kp q - kv qdot); 0 for any other actuator."""
+def _servo(m: mujoco.MjModel, name: str) -> tuple[float, float]:
+    """Stiffness kp (N/m or N m/rad) and response time kv/kp (s) of a servo actuator (bias -kp q - kv qdot);
+    (inf, 0) for any other actuator."""
     bias = m.actuator(name).biasprm
-    return float(bias[2] / bias[1]) if bias[1] < 0 and bias[2] <= 0 else 0.0
+    if bias[1] < 0 and bias[2] <= 0:
+        return float(-bias[1]), float(bias[2] / bias[1])
+    return math.inf, 0.0
 
 
 def _inertia_about(m: mujoco.MjModel, d: mujoco.MjData, bodies: list[int], point: np.ndarray) -> np.ndarray:
@@ -176,9 +193,11 @@ def _read(m: mujoco.MjModel, d: mujoco.MjData, path: Path) -> LoaderParams:
     mass = float(masses.sum())
     com = masses @ d.xipos[everything] / mass
     payload = body("payload")
-    machine = [b for b in everything if b != payload]
-    machine_mass = float(m.body_mass[machine].sum())
-    machine_com = m.body_mass[machine] @ d.xipos[machine] / machine_mass
+    bucket = _subtree(m, body("bucket"))
+    boom = [b for b in _subtree(m, body("boom")) if b not in bucket]
+    frame = [b for b in everything if b != payload and b not in boom + bucket]
+    frame_mass = float(m.body_mass[frame].sum())
+    frame_com = m.body_mass[frame] @ d.xipos[frame] / frame_mass
 
     pivot = site("axle_pivot")
     axle_bodies = _subtree(m, body("rear_axle"))
@@ -190,6 +209,13 @@ def _read(m: mujoco.MjModel, d: mujoco.MjData, path: Path) -> LoaderParams:
     pin = site("artic_pin")
     ff = body("front_frame")
     ff_rot = d.xmat[ff].reshape(3, 3)
+
+    def local(name: str) -> np.ndarray:
+        return ff_rot.T @ (site(name) - d.xpos[ff])
+
+    def part(bodies: list[int]) -> tuple[float, np.ndarray]:
+        mass = float(m.body_mass[bodies].sum())
+        return mass, ff_rot.T @ (m.body_mass[bodies] @ d.xipos[bodies] / mass - d.xpos[ff])
 
     j = joint("axle_roll")
     solref = m.jnt_solref[j.id]
@@ -217,7 +243,9 @@ def _read(m: mujoco.MjModel, d: mujoco.MjData, path: Path) -> LoaderParams:
         payload_rated_mass=numeric("payload_rated_mass"),
         lift_stroke=tuple(float(v) for v in m.jnt_range[joint("lift_cyl").id]),
         tilt_stroke=tuple(float(v) for v in m.jnt_range[joint("tilt_cyl").id]),
-        **{f"{n}_lag": _response_time(m, n) for n in ACTUATORS},
+        **{f"{n}_lag": _servo(m, n)[1] for n in ACTUATORS},
+        lift_stiffness=_servo(m, "lift")[0],
+        tilt_stiffness=_servo(m, "tilt")[0],
     )
     front = (wheels["fl"] + wheels["fr"]) / 2
     rear = (wheels["rl"] + wheels["rr"]) / 2
@@ -229,8 +257,8 @@ def _read(m: mujoco.MjModel, d: mujoco.MjData, path: Path) -> LoaderParams:
         jx=float(inertia[0, 0] - axle_inertia),
         jy=float(inertia[1, 1]),
         com=tuple(float(v) for v in com),
-        machine_mass=machine_mass,
-        machine_com=tuple(float(v) for v in machine_com - com),
+        frame_mass=frame_mass,
+        frame_com=tuple(float(v) for v in frame_com - com),
         payload_mass=float(m.body_mass[payload]),
         anchors=anchors,
         wheel_z={w: float(p[2]) for w, p in wheels.items()},
@@ -243,6 +271,6 @@ def _read(m: mujoco.MjModel, d: mujoco.MjData, path: Path) -> LoaderParams:
         tyre_stiffness=numeric("tyre_stiffness"),
         tyre_damping=numeric("tyre_damping"),
         axle=axle,
-        linkage=Linkage.from_sites(lambda n: ff_rot.T @ (site(n) - d.xpos[ff])),
+        linkage=Linkage.from_sites(local, {"boom": part(boom), "bucket": part(bucket)}),
         operator=operator,
     )

@@ -7,10 +7,12 @@ pin lr ahead of it and the front axle lf ahead of the pin, no lateral slip at ei
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from bondbench.mjcf.names import WHEELS
 from bondbench.mjcf.terrain import Bump, terrain_height
@@ -28,32 +30,48 @@ class Path2D:
     wheels: dict[str, tuple[np.ndarray, np.ndarray]]
 
 
-def _cumulative(rate: np.ndarray, h: float) -> np.ndarray:
-    """Trapezoidal running integral from 0."""
-    out = np.zeros_like(rate)
-    np.cumsum(0.5 * h * (rate[1:] + rate[:-1]), out=out[1:])
-    return out
-
-
 def path(p: LoaderParams, speed: np.ndarray, artic: np.ndarray, h: float) -> Path2D:
-    """Integrate the articulated-steering kinematics for ``speed`` (m/s) and ``artic`` (rad) sampled every h s."""
-    rate = np.gradient(artic, h) if len(artic) > 1 else np.zeros_like(artic)
-    yaw = _cumulative((speed * np.sin(artic) - p.lf * rate) / (p.lr * np.cos(artic) + p.lf), h)
-    x = p.rear_frame_origin[0] + _cumulative(speed * np.cos(yaw), h)
-    y = p.rear_frame_origin[1] + _cumulative(speed * np.sin(yaw), h)
-    front = yaw + artic
-    px, py = x + p.lr * np.cos(yaw), y + p.lr * np.sin(yaw)
-    fx, fy = px + p.lf * np.cos(front), py + p.lf * np.sin(front)
-    wheels = {}
-    for w in WHEELS:
-        side = p.track if w[1] == "l" else -p.track
-        cx, cy, heading = (fx, fy, front) if w[0] == "f" else (x, y, yaw)
-        wheels[w] = (cx - side * np.sin(heading), cy + side * np.cos(heading))
-    return Path2D(x, y, yaw, wheels)
+    """Integrate the articulated-steering kinematics for ``speed`` (m/s) and ``artic`` (rad) sampled every h s
+    (trapezoidal rule)."""
+    out = np.empty((11, len(speed)))
+    x0, y0, _ = p.rear_frame_origin
+    _integrate(np.ascontiguousarray(speed), np.ascontiguousarray(artic), h, p.lr, p.lf, p.track, x0, y0, out)
+    wheels = {w: (out[3 + 2 * k], out[4 + 2 * k]) for k, w in enumerate(WHEELS)}
+    return Path2D(out[0], out[1], out[2], wheels)
+
+
+@njit(cache=True)
+def _integrate(speed, artic, h, lr, lf, track, x0, y0, out) -> None:
+    """Rows of ``out``: x, y, yaw, then (x, y) of the wheels fl, fr, rl, rr."""
+    n = speed.shape[0]
+    x, y, yaw, last = x0, y0, 0.0, 0.0
+    for k in range(n):
+        # dalpha/dt by central differences (one-sided at the ends), as np.gradient
+        lo, hi = max(k - 1, 0), min(k + 1, n - 1)
+        rate = (artic[hi] - artic[lo]) / ((hi - lo) * h) if hi > lo else 0.0
+        now = (speed[k] * math.sin(artic[k]) - lf * rate) / (lr * math.cos(artic[k]) + lf)
+        if k > 0:
+            step = 0.5 * h
+            yaw_new = yaw + step * (last + now)
+            x += step * (speed[k - 1] * math.cos(yaw) + speed[k] * math.cos(yaw_new))
+            y += step * (speed[k - 1] * math.sin(yaw) + speed[k] * math.sin(yaw_new))
+            yaw = yaw_new
+        last = now
+        front = yaw + artic[k]
+        fx = x + lr * math.cos(yaw) + lf * math.cos(front)
+        fy = y + lr * math.sin(yaw) + lf * math.sin(front)
+        out[0, k], out[1, k], out[2, k] = x, y, yaw
+        for j, (cx, cy, heading, side) in enumerate(
+            ((fx, fy, front, track), (fx, fy, front, -track), (x, y, yaw, track), (x, y, yaw, -track))
+        ):
+            out[3 + 2 * j, k] = cx - side * math.sin(heading)
+            out[4 + 2 * j, k] = cy + side * math.cos(heading)
 
 
 def road(bumps: Sequence[Bump], track: Path2D, h: float) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     """Terrain height (m) under each wheel and its rate along the path (m/s, central differences)."""
-    height = {w: terrain_height(bumps, *track.wheels[w]) for w in WHEELS}
-    rate = {w: np.gradient(z, h) if len(z) > 1 else np.zeros_like(z) for w, z in height.items()}
-    return height, rate
+    xs = np.stack([track.wheels[w][0] for w in WHEELS])
+    ys = np.stack([track.wheels[w][1] for w in WHEELS])
+    z = terrain_height(bumps, xs, ys)
+    rate = np.gradient(z, h, axis=1) if z.shape[1] > 1 else np.zeros_like(z)
+    return dict(zip(WHEELS, z, strict=True)), dict(zip(WHEELS, rate, strict=True))

@@ -1,0 +1,206 @@
+"""The reduced bond-graph wheel loader (seed 000) against hand calculations and the full MuJoCo loader."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from bondbench.fullbody.loader import FullLoader
+from bondbench.mjcf import model_path
+from bondbench.mjcf.errors import ModelFileError, SimulationError
+from bondbench.mjcf.names import WHEELS, signal_names
+from bondbench.mjcf.terrain import Bump, terrain_height
+from bondbench.reduced.loader import ReducedLoader
+from bondbench.reduced.loader_params import LoaderParams
+
+
+@pytest.fixture(scope="module")
+def reduced() -> ReducedLoader:
+    return ReducedLoader.from_mjcf()
+
+
+@pytest.fixture(scope="module")
+def full() -> FullLoader:
+    return FullLoader.from_mjcf()
+
+
+RAMP = 0.5  # s: an operator moves a lever over half a second (a step would ring the full model's servos)
+
+
+def levers(lift=(), tilt=(), unload: float | None = None, speed: float = 0.0):
+    """Operator inputs: levers ramped to +-1 on the given (start, end, sign) intervals, release at ``unload`` s."""
+
+    def inputs(t: np.ndarray) -> dict[str, np.ndarray]:
+        t = np.asarray(t, float)
+        out = {"steer": np.zeros_like(t), "speed": np.full_like(t, speed)}
+        for name, spans in (("lift_lever", lift), ("tilt_lever", tilt)):
+            ramp = lambda a, b: np.clip(np.minimum(t - a, b - t) / RAMP, 0.0, 1.0)  # noqa: E731
+            out[name] = sum((sign * ramp(a, b) for a, b, sign in spans), np.zeros_like(t))
+        out["unload"] = np.zeros_like(t) if unload is None else (t >= unload).astype(float)
+        return out
+
+    return inputs
+
+
+def test_counts_and_signals(reduced):
+    counts = reduced.counts()
+    # heave, roll, pitch and axle-roll momenta; four tyre springs and the axle spring
+    assert counts["states"] == 9
+    assert counts["equations"] == counts["state_equations"] + counts["output_equations"]
+    r = reduced.simulate(levers(), 0.5)
+    assert list(r.signals) == signal_names("loader")
+    assert r.model == "reduced" and len(r.t) == 51
+    assert set(r.poses) == {"rear_frame", *(f"wheel_{w}" for w in WHEELS)}
+    # at rest from equilibrium nothing moves
+    assert max(np.abs(r.signals[k]).max() for k in ("heave", "roll", "pitch", "tyre_defl_fl")) < 1e-9
+
+
+@pytest.mark.parametrize("degrees", [-40, -20, 0, 20, 40])
+def test_anchors_match_full_model_wheels(reduced, full, degrees):
+    """Table I turns each half by alpha/2 about the centre of mass; the real halves turn about the
+    articulation pin P. In axes turned by alpha/2 from the rear frame, origin at P, a front wheel truly sits at
+    R(alpha/2)(w - P) and Table I puts it at R(alpha/2)(w - G) - (P - G) (G: centre of mass): the difference
+    is (R(+-alpha/2) - I)(P - G), of length 2|P - G| sin(|alpha|/4) ~ |P - G| |alpha|/2 for every wheel, the
+    small-angle error the paper accepts (zero when straight)."""
+    alpha = math.radians(degrees)
+    m = full.model
+    d = mujoco.MjData(m)
+    d.qpos[m.jnt_qposadr[m.joint("artic").id]] = alpha
+    mujoco.mj_kinematics(m, d)
+    p = reduced.params
+    pin = d.site("artic_pin").xpos[:2] - np.array(p.com[:2])
+    turn = lambda a, v: np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]]) @ v  # noqa: E731
+    bound = 2 * np.linalg.norm(pin) * math.sin(abs(alpha) / 4)
+    table = reduced.anchors(alpha)
+    for w in WHEELS:
+        true = turn(-alpha / 2, d.site(f"wheel_{w}").xpos[:2] - np.array(p.com[:2]) - pin)
+        error = np.array(table[w]) - pin - true
+        sign = 1.0 if w[0] == "f" else -1.0
+        assert error == pytest.approx(turn(sign * alpha / 2, pin) - pin, abs=1e-9)
+        assert np.linalg.norm(error) == pytest.approx(bound, abs=1e-9)
+    assert bound <= 0.6 * abs(alpha) / 2 + 1e-12  # |P - G| = 0.59 m here: <= 0.21 m at 40 deg
+    if degrees == 0:
+        assert all(np.allclose(table[w], p.anchors[w], atol=1e-12) for w in WHEELS)
+
+
+def test_static_tyre_loads_match_full_model(reduced, full):
+    red, ful = reduced.static(), full.static()
+    weight = reduced.params.mass * reduced.params.gravity
+    assert sum(red[f"tyre_load_{w}"] for w in WHEELS) == pytest.approx(weight, rel=1e-9)
+    for w in WHEELS:
+        assert red[f"tyre_load_{w}"] == pytest.approx(ful[f"tyre_load_{w}"], rel=0.02)
+        assert red[f"tyre_compression_{w}"] == pytest.approx(red[f"tyre_load_{w}"] / 8.0e5, rel=1e-9)
+    # hand calculation: front share = weight * (x_G - x_rear) / wheelbase, G the centre of mass at qpos0 (the
+    # cylinders' sag under load moves the payload by a few mm: 0.1 %)
+    a = reduced.params.anchors
+    front = weight * -a["rl"][0] / (a["fl"][0] - a["rl"][0])
+    assert red["tyre_load_fl"] + red["tyre_load_fr"] == pytest.approx(front, rel=1e-3)
+
+
+def test_lift_and_dump_cycle_matches_full_model(reduced, full):
+    # lift 4 s, dump 2.3 s (just short of the tilt stroke's end stop, where the full model's piston rings on
+    # impact), roll back 1 s
+    cycle = levers(lift=[(0.0, 4.0, 1.0)], tilt=[(5.0, 7.3, -1.0), (8.5, 9.5, 1.0)])
+    red, ful = reduced.simulate(cycle, 10.5), full.simulate(cycle, 10.5)
+    assert np.allclose(red.t, ful.t)
+    for name in ("boom_angle", "bucket_angle"):
+        assert np.abs(red.signals[name] - ful.signals[name]).max() < math.radians(0.5), name
+    gap = np.hypot(red.signals["load_x"] - ful.signals["load_x"], red.signals["load_z"] - ful.signals["load_z"])
+    assert gap.max() < 0.01
+    # and the cycle did something: boom up ~30 deg, bucket dumped well past horizontal
+    assert np.ptp(red.signals["boom_angle"]) > math.radians(25)
+    assert red.signals["bucket_angle"].min() < -0.4
+
+
+def test_bump_under_one_rear_wheel_rolls_the_axle():
+    """Figs. 12-13: opposite rear suspension displacements, the pivot moving with the wheels' average; Fig. 14:
+    no axle roll from the machine's own weight."""
+    bump = Bump(x=1.5, y=1.1, length=1.0, width=0.6, height=0.08)
+    model = ReducedLoader.from_mjcf(bumps=[bump])
+    assert abs(model.x_eq[model.system.state_names.index("axle.k")]) < 1e-12  # own weight: no axle roll
+    r = model.simulate(levers(speed=1.0), 4.0)
+    s, p = r.signals, model.params
+    assert terrain_height([bump], *r.poses["wheel_rl"][:, :2].T).max() > 0.07
+    assert terrain_height([bump], *r.poses["wheel_rr"][:, :2].T).max() == 0.0
+    hub = {w: r.poses[f"wheel_{w}"][:, 2] - p.wheel_z[w] for w in ("rl", "rr")}  # rear hub rise (m)
+    pivot = r.poses["rear_frame"][:, 2] - p.rear_frame_origin[2]  # the axle pivot: rear-frame origin
+    assert np.abs(pivot).max() > 0.01
+    # exact but for the road input: the integrated road rate differs from the sampled height by the boundary
+    # term of Simpson's rule on central differences, <= dt/6 * max rate (dt = 0.01 s, rate = pi H V / L)
+    road = r.stats.timestep_s / 6 * math.pi * bump.height * 1.0 / bump.length
+    assert np.allclose(pivot, 0.5 * (hub["rl"] + hub["rr"]), atol=road)
+    # suspension displacement: chassis point above the wheel minus the wheel, the chassis rolling about x
+    b = p.axle.half_track
+    susp = {"rl": pivot + b * s["roll"] - hub["rl"], "rr": pivot - b * s["roll"] - hub["rr"]}
+    assert np.abs(susp["rl"]).max() > 0.02
+    assert np.allclose(susp["rl"], -susp["rr"], atol=2 * road)
+    assert np.allclose(susp["rl"], -b * s["axle_roll"], atol=road)
+
+
+def test_own_weight_with_the_machine_articulated():
+    """Turned by 20 deg the front half carries its weight off-centre: the front tyres share it unevenly, but the
+    oscillating axle passes (almost) no roll moment, so the rear tyres stay equal (Fig. 14)."""
+    model = ReducedLoader.from_mjcf()
+    u = model.u_home.copy()
+    inp = {n: j for j, n in enumerate(model.system.inputs)}
+    half = math.radians(20) / 2
+    u[inp["cos_half_artic"]], u[inp["sin_half_artic"]] = math.cos(half), math.sin(half)
+    for name in ("implement", "payload"):
+        x, y = u[inp[f"{name}_x"]], u[inp[f"{name}_y"]]
+        u[inp[f"{name}_x"]], u[inp[f"{name}_y"]] = x * math.cos(half) - y * math.sin(half), x * math.sin(half)
+    x = model.system.equilibrium(u)
+    y = model.system.output_values(x, u)
+    load = {w: y[model._out[f"tyre_{w}.force"]] for w in WHEELS}
+    assert abs(load["fl"] - load["fr"]) > 0.05 * load["fl"]
+    assert abs(load["rl"] - load["rr"]) < 0.002 * load["rl"]
+
+
+def test_raise_then_unload_pitches_and_settles(reduced):
+    """Fig. 19: raise the loaded bucket, release the payload a few seconds in: the chassis pitches, settles at
+    another angle, and the front and rear tyre deformations differ (front unloads, rear loads)."""
+    r = reduced.simulate(levers(lift=[(0.0, 3.0, 1.0)], unload=5.0), 16.0)
+    s = r.signals
+    before, after = s["t"] < 5.0, s["t"] > 14.0
+    pitch_before, pitch_after = s["pitch"][before][-1], s["pitch"][after].mean()
+    assert pitch_before - pitch_after > 0.01  # nose up after the release
+    assert np.ptp(s["pitch"][after]) < 0.02 * abs(pitch_after - pitch_before)  # settled
+    swing = s["pitch"][(s["t"] > 5.0) & (s["t"] < 7.0)]
+    assert swing.min() < pitch_after - 0.05 * abs(pitch_after - pitch_before)  # overshoot: the initial pitching
+    front, rear = s["tyre_defl_fl"][-1], s["tyre_defl_rl"][-1]
+    assert front < -0.02 and rear > 0.01
+    # hand calculation of the final loads: weights without the payload, moments about the rear axle
+    p = reduced.params
+    a = p.anchors
+    link = p.linkage.solve(s["lift_cyl_len"][-1:], s["tilt_cyl_len"][-1:])
+    implement_x = p.front_origin[0] + link["implement_x"][0]
+    w_impl = (p.linkage.boom_mass + p.linkage.bucket_mass) * p.gravity
+    moment = p.frame_mass * p.gravity * (p.frame_com[0] - a["rl"][0]) + w_impl * (implement_x - a["rl"][0])
+    front_load = moment / (a["fl"][0] - a["rl"][0])
+    assert s["tyre_load_fl"][-1] + s["tyre_load_fr"][-1] == pytest.approx(front_load, rel=0.01)
+
+
+def test_missing_names_are_listed_in_one_error(tmp_path):
+    spec = mujoco.MjSpec.from_file(str(model_path("loader", "scene.xml")))
+    spec.delete(spec.site("bucket_lip"))
+    spec.delete(spec.joint("axle_roll"))
+    spec.delete(spec.numeric("tyre_damping"))
+    spec.delete(spec.key("home"))
+    spec.body("boom").name = "arm"
+    broken = tmp_path / "broken.xml"
+    broken.write_text(spec.to_xml())
+    with pytest.raises(ModelFileError) as err:
+        ReducedLoader.from_mjcf(broken)
+    message = str(err.value)
+    assert str(broken) in message
+    for name in ("body 'boom'", "joint 'axle_roll'", "numeric 'tyre_damping'", "site 'bucket_lip'"):
+        assert name in message
+
+
+def test_nonfinite_state_stops_with_time_and_state():
+    params = dataclasses.replace(LoaderParams.from_mjcf(), tyre_stiffness=-2e7)  # a bad parameter: unstable
+    with pytest.raises(SimulationError, match=r"state '.+' became .+ at t = [0-9.]+ s"):
+        ReducedLoader(params).simulate(levers(lift=[(0.0, 10.0, 1.0)]), 10.0)
