@@ -18,6 +18,7 @@ File format (TOML, read with the standard library)::
     bump_height = 0.03             # m
     bump_length = 1.0              # m
     checked = true                 # false: the comparison is a finding (reported), not a pass/fail check
+    notes = "..."                  # what the reduced model leaves out here and what that costs (in the report)
     [scenario.tolerances]          # signal = max NRMSE (fraction); absent -> the file's [tolerances]
     base_heave = 0.01
 
@@ -99,6 +100,7 @@ class Scenario:
     tolerances: tuple[Tolerance, ...]
     source: str
     checked: bool = True
+    notes: str = ""
     speed_kmh: float = 0.0
     control: str = "passive"
     rig: str = "vertical"
@@ -147,7 +149,7 @@ class _Reader:
     """Checks one scenario table and turns it into a :class:`Scenario`, with file/key/line in errors."""
 
     TRUCK_KEYS = {"speed_kmh", "control", "rig", "bump_height", "bump_length"}
-    COMMON_KEYS = {"name", "machine", "description", "duration", "sample_rate", "tolerances", "checked"}
+    COMMON_KEYS = {"name", "machine", "description", "duration", "sample_rate", "tolerances", "checked", "notes"}
     LOADER_KEYS = {"steer", "speed", "lift_lever", "tilt_lever", "unload_time", "bumps", "payload"}
 
     def __init__(self, path: str, text: str):
@@ -175,6 +177,12 @@ class _Reader:
         if value not in options:
             raise self.fail(key, f"must be one of {', '.join(options)}, got {value!r}", after)
         return value
+
+    def string(self, table: dict, key: str, after: int) -> str:
+        value = table.get(key, "")
+        if not isinstance(value, str):
+            raise self.fail(key, f"must be a string, got {value!r}", after)
+        return " ".join(value.split())
 
     def flag(self, table: dict, key: str, after: int, default: bool) -> bool:
         value = table.get(key, default)
@@ -217,6 +225,7 @@ class _Reader:
             tolerances=self.tolerances(machine, tol_table, after),
             source=self.path,
             checked=self.flag(table, "checked", after, True),
+            notes=self.string(table, "notes", after),
         )
         if machine == "truck":
             return Scenario(

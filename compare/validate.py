@@ -191,6 +191,7 @@ def write_report(
             "",
             o.scenario.description,
             "",
+            *([f"*Where the reduced model differs:* {o.scenario.notes}", ""] if o.scenario.notes else []),
             f"![{o.scenario.name}]({relpath(path, out)})",
             "",
             f"Log: `{relpath(o.log_path, out) if o.log_path else '-'}`",
