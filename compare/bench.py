@@ -21,6 +21,7 @@ TRUCK_SCENARIO = "truck_rig_60kmh_paper"
 # Full-model settings compared: (integrator, timestep s). The MJCF's own <option> is the default.
 TRUCK_SETTINGS: tuple[tuple[str, float], ...] = (
     ("euler", 5e-4),
+    ("euler", 1 / 3000),
     ("euler", 2.5e-4),
     ("implicitfast", 1e-3),
     ("implicitfast", 5e-4),
@@ -77,9 +78,9 @@ def bench(machine: str = "truck", repeat: int = 3, mjcf=None) -> int:
         )
     ]
     default = full_truck("vertical")
-    default_key = (default.integrator_name, default.timestep)
+    default_key = (default.integrator_name, round(default.timestep, 12))
     for integrator, dt in TRUCK_SETTINGS:
-        label = f"MuJoCo {integrator} {1e3 * dt:g} ms" + (" (default)" if (integrator, dt) == default_key else "")
+        label = f"MuJoCo {integrator} {1e3 * dt:g} ms" + (" (default)" if (integrator, round(dt, 12)) == default_key else "")
         full = full_truck("vertical", integrator=integrator, timestep=dt)
         try:
             res = best_of(

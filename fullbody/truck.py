@@ -20,7 +20,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from bondbench.fullbody.engine import load_spec, step
+from bondbench.fullbody.engine import check, load_spec, step
 from bondbench.fullbody.statics import static_equilibrium
 from bondbench.fullbody.truck_control import MODES, Gains, RearControl
 from bondbench.fullbody.truck_scene import Bump, build_drive, build_rig, numeric
@@ -309,9 +309,10 @@ class FullTruck:
         ctrl_steps = _steps_per(self.gains.ts, dt, "controller period 1/ctrl_rate_hz") if MODES[control] else 0
         chunk = math.gcd(out_steps, ctrl_steps) if ctrl_steps else out_steps
         n_out = round(duration * sample_rate)
-        n_pre = math.ceil(_tyre_radius(model) / road.speed / (chunk * dt)) if road is not None else 0
+        period = round(chunk * dt, 12)  # s; 3 x (1/3 ms) is 1 ms, not 0.999... ms
+        n_pre = math.ceil(_tyre_radius(model) / road.speed / period - 1e-9) if road is not None else 0
         n_chunks = n_pre + n_out * out_steps // chunk
-        t_chunk = (np.arange(n_chunks + 1) - n_pre) * (chunk * dt)
+        t_chunk = (np.arange(n_chunks + 1) - n_pre) * period
         t_out = np.arange(n_out + 1) / sample_rate
         if road is None:
             q_road, v_road = _rig_road(inputs, t_chunk)
@@ -319,7 +320,7 @@ class FullTruck:
             v_road = np.full((n_chunks + 1, 1), -road.speed)
             q_road = -road.speed * t_chunk[:, None]
         mass = _dof_mass(model, layout.road_dof)
-        f_road = mass * np.diff(v_road, axis=0) / (chunk * dt)
+        f_road = mass * np.diff(v_road, axis=0) / period
 
         data = mujoco.MjData(model)
         data.qpos[:] = scene.qpos_eq
@@ -329,6 +330,7 @@ class FullTruck:
         out_every, ctrl_every = out_steps // chunk, (ctrl_steps // chunk if ctrl_steps else 0)
         susp_eq = {w: scene.length_eq[layout.susp[w]] for w in ctrl.loops}
         name = f"{self.origin.name} ({self.rig})"
+        rk4 = model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
         start = time.perf_counter()
         for k in range(n_chunks + 1):
             data.qpos[layout.road_qpos] = q_road[k]
@@ -338,15 +340,30 @@ class FullTruck:
             j = k - n_pre
             sample = j >= 0 and j % out_every == 0
             act = j >= 0 and ctrl_every and j % ctrl_every == 0
-            if sample or act:
+            if not (sample or act):
+                step(model, data, chunk, name)
+                continue
+            # Split stepping computes positions/velocities once for both the controller and the step;
+            # RK4 (and the last sample) need a separate mj_forward.
+            split = k < n_chunks and not rk4
+            if split:
+                mujoco.mj_step1(model, data)
+            else:
                 mujoco.mj_forward(model, data)
-                if act:
-                    for w in ctrl.loops:
-                        force = ctrl.force(w, susp_eq[w] - data.ten_length[layout.susp[w]])
-                        data.ctrl[layout.actuator[w]] = force
+            if act:
+                for w in ctrl.loops:
+                    force = ctrl.force(w, susp_eq[w] - data.ten_length[layout.susp[w]])
+                    data.ctrl[layout.actuator[w]] = force
+            if sample:
+                record.take(data, j // out_every)
+            if split:
+                mujoco.mj_step2(model, data)
+                check(model, data, name)
                 if sample:
-                    record.take(data, j // out_every)
-            if k < n_chunks:
+                    record.constraint[j // out_every] = data.qfrc_constraint
+                if chunk > 1:
+                    step(model, data, chunk - 1, name)
+            elif k < n_chunks:
                 step(model, data, chunk, name)
         wall = time.perf_counter() - start
         steps = n_chunks * chunk

@@ -98,7 +98,7 @@ def test_scene_runs_one_second_under_random_input(rig_name: str) -> None:
         assert values.shape == result.t.shape and np.isfinite(values).all(), name
     assert np.ptp(result.signals["susp_defl_rl"]) > 1e-4  # it moved
     pre_roll = 0.0 if rig_name == "vertical" else np.ceil(0.6 / SPEED / 0.001) * 0.001  # whole 1 ms chunks
-    assert result.stats.steps == round((1.0 + pre_roll) / 2.5e-4)
+    assert result.stats.steps == round((1.0 + pre_roll) / truck.timestep)
     assert result.stats.rhs_calls == result.stats.steps and result.stats.integrator == "euler"
     poses = {"base", "cab", "cargo", *(f"tyre_{w}" for w in WHEELS)} | ({"road"} if rig_name == "drive" else set())
     assert set(result.poses) == poses
@@ -240,7 +240,7 @@ def test_unstable_step_is_refused(tmp_path) -> None:
     with pytest.raises(BondbenchError, match="integrator: unknown 'rk45'"):
         FullTruck.from_mjcf(integrator="rk45")
     with pytest.raises(BondbenchError, match="does not divide"):
-        FullTruck.from_mjcf().simulate(random_inputs(1), 0.1, sample_rate=3000.0)
+        FullTruck.from_mjcf().simulate(random_inputs(1), 0.1, sample_rate=7000.0)
 
 
 def test_diverging_model_raises_physics_error_with_time(tmp_path) -> None:
@@ -251,7 +251,7 @@ def test_diverging_model_raises_physics_error_with_time(tmp_path) -> None:
     (tmp_path / "scene_rig.xml").write_text((folder / "scene_rig.xml").read_text())
     truck = FullTruck.from_mjcf(tmp_path / "scene_rig.xml")
     assert np.max(truck.eigenvalues().real) > 10.0
-    with pytest.raises(PhysicsError, match=r"(mjWARN_BADQ(ACC|VEL|POS)|non-finite state).* at t = \d"):
+    with pytest.raises(PhysicsError, match=r"(mjWARN_[A-Z]+|non-finite state).* at t = \d"):
         truck.simulate(random_inputs(2), 5.0, sample_rate=100.0)
 
 

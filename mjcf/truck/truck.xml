@@ -5,10 +5,11 @@
      scene.xml: tyre contact with a moving road), with stiffness and damping from the custom numerics below. -->
 <mujoco model="truck">
   <compiler angle="radian" autolimits="true"/>
-  <!-- Semi-implicit Euler at 0.25 ms: within 0.1 % (worst NRMSE) of RK4 at 0.1 ms on the rig at 60 km/h and the
-       fastest such setting measured; RK4 at 0.5 ms is exact to 1e-6 but 1.4x slower; Euler at 0.5 ms and RK4 at
-       1 ms are unstable (the cab-mount mode at -4041 1/s), implicitfast is 13-27 % off (bondbench issue 3). -->
-  <option timestep="0.00025" integrator="Euler" gravity="0 0 -9.81"/>
+  <!-- Semi-implicit Euler at 1/3 ms (three steps per 1 ms controller sample): the fastest setting measured that
+       stays within 0.1 % (worst NRMSE) of RK4 at 0.1 ms on the rig (`bondbench bench` lists the others); RK4 at
+       0.5 ms is exact to 1e-6 but about 2x slower; Euler at 0.5 ms and RK4 at 1 ms are unstable (the cab-mount
+       mode at -4041 1/s); implicitfast is 13-32 % off because it damps that mode numerically (bondbench issue 3). -->
+  <option timestep="0.000333333333333333" integrator="Euler" gravity="0 0 -9.81"/>
 
   <custom>
     <!-- tyre vertical stiffness (N/m) and damping (N s/m), per tyre -->
