@@ -9,6 +9,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from bondbench.mjcf import MJCF_DIR
 from bondbench.mjcf.errors import BondbenchError
 
 from .scenarios import CONTROLS, RIGS, Scenario, ScenarioError, builtin, resolve
@@ -48,10 +49,14 @@ def _writable(path: str) -> Path:
 
 
 def _existing(path: str) -> Path:
+    """An MJCF file, or the name of a built-in model folder (``loader``, ``compact_loader``)."""
     out = Path(path)
-    if not out.is_file():
-        raise argparse.ArgumentTypeError(f"{path}: no such file")
-    return out
+    if out.is_file():
+        return out
+    builtin_scene = MJCF_DIR / path / "scene.xml"
+    if "/" not in path and builtin_scene.is_file():
+        return builtin_scene
+    raise argparse.ArgumentTypeError(f"{path}: no such file (nor a built-in model folder)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -70,7 +75,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--duration", type=_positive("duration (s)"), default=3.0)
     run.add_argument("--sample-rate", type=_positive("sample rate (Hz)"), default=500.0)
     run.add_argument("--out", type=_writable, default=Path("run.mcap"), help="MCAP file to write")
-    run.add_argument("--mjcf", type=_existing, help="your own loader MJCF (see mjcf/loader/README.md)")
+    run.add_argument("--mjcf", type=_existing, help="your own loader MJCF, or a built-in one: compact_loader")
 
     val = sub.add_parser("validate", help="run the validation suite and write a report")
     val.add_argument("--machine", choices=["truck", "loader"], action="append", help="only this machine (repeatable)")

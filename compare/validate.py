@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 import time
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -40,6 +41,20 @@ def select(machines: Sequence[str] | None, names: Sequence[str] | None, quick: b
     if machines:
         chosen = [s for s in chosen if s.machine in machines]
     return chosen
+
+
+def warm_up(scenarios: Sequence[Scenario], mjcf: Path | None) -> None:
+    """Run each machine's first scenario once, untimed and unlogged, so that one-off work (numba compiles,
+    MJCF compiles, settling) does not count in the first scenario's speed figures."""
+    seen = set()
+    for scenario in scenarios:
+        if scenario.machine not in seen:
+            seen.add(scenario.machine)
+            print(f"warming up the {scenario.machine} models ...", flush=True)
+            run(
+                replace(scenario, duration=min(scenario.duration, 0.5)),
+                mjcf=mjcf if scenario.machine == "loader" else None,
+            )
 
 
 def match_eigenvalues(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -94,6 +109,7 @@ def validate(
         raise ReportError(f"{report_dir}: cannot create the report directory ({err.strerror})") from None
     outcomes: list[Outcome] = []
     started = time.perf_counter()
+    warm_up(scenarios, mjcf)
     for i, scenario in enumerate(scenarios, start=1):
         t0 = time.perf_counter()
         outcome = run(scenario, log=logs / f"{scenario.name}.mcap", mjcf=mjcf if scenario.machine == "loader" else None)
