@@ -80,7 +80,8 @@ def bench(machine: str = "truck", repeat: int = 3, mjcf=None) -> int:
     default = full_truck("vertical")
     default_key = (default.integrator_name, round(default.timestep, 12))
     for integrator, dt in TRUCK_SETTINGS:
-        label = f"MuJoCo {integrator} {1e3 * dt:g} ms" + (" (default)" if (integrator, round(dt, 12)) == default_key else "")
+        is_default = (integrator, round(dt, 12)) == default_key
+        label = f"MuJoCo {integrator} {1e3 * dt:.3g} ms" + (" (default)" if is_default else "")
         full = full_truck("vertical", integrator=integrator, timestep=dt)
         try:
             res = best_of(
