@@ -1,0 +1,49 @@
+"""`bondbench run` end to end: the MCAP file it writes holds what the issue promises, and reads back."""
+
+import json
+
+import numpy as np
+from mcap.reader import make_reader
+
+from bondbench.compare.cli import main
+from bondbench.compare.mcaplog import read_signals
+from bondbench.mjcf.names import WHEELS, signal_names
+
+REQUIRED = (
+    ["t"]
+    + [f"{b}_{d}" for b in ("base", "cab", "cargo") for d in ("heave", "roll", "pitch")]
+    + [f"{kind}_{w}" for kind in ("susp_defl", "susp_force", "tyre_defl") for w in WHEELS]
+)
+
+
+def test_run_truck_reduced_writes_signals_with_a_jsonschema(tmp_path, capsys):
+    out = tmp_path / "run.mcap"
+    assert main(["run", "truck", "--model", "reduced", "--speed", "60", "--control", "pid", "--duration", "1.5",
+                 "--out", str(out)]) == 0  # fmt: skip
+    with open(out, "rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        topics = {c.topic: summary.schemas[c.schema_id] for c in summary.channels.values()}
+        first = next(reader.iter_messages(topics=["/reduced/signals"]))[2]
+    assert "/reduced/signals" in topics and "/fullbody/signals" not in topics
+    schema = topics["/reduced/signals"]
+    assert schema.encoding == "jsonschema"
+    fields = json.loads(schema.data)["properties"]
+    assert set(REQUIRED) <= set(fields) and "(m)" in fields["susp_defl_rl"]["description"]
+    message = json.loads(first.data)
+    assert set(message) == set(signal_names("truck")) and message["t"] == 0.0
+    signals = read_signals(out, "reduced")
+    assert signals["t"][-1] == 1.5 and len(signals["t"]) == 751
+    # PID on both rear suspensions: the run starts at equilibrium and the bump moves the rear later
+    assert abs(signals["susp_defl_rl"][0]) < 1e-12 and np.max(np.abs(signals["susp_defl_rl"])) > 1e-3
+
+
+def test_run_truck_both_models_agree_in_the_log(tmp_path, capsys):
+    out = tmp_path / "both.mcap"
+    assert main(["run", "truck", "--speed", "40", "--control", "paper", "--duration", "1.5", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "speed ratio" in printed and "FAIL" not in printed
+    reduced, full = read_signals(out, "reduced"), read_signals(out, "fullbody")
+    np.testing.assert_array_equal(reduced["t"], full["t"])
+    span = np.ptp(full["susp_defl_rl"])
+    assert np.sqrt(np.mean((reduced["susp_defl_rl"] - full["susp_defl_rl"]) ** 2)) < 0.01 * span
