@@ -138,7 +138,7 @@ def overlay(outcome: Outcome, signals: Sequence[str], path: Path, title: str = "
         ax.set_xlabel("t (s)", fontsize=7)
     fig.suptitle(title or outcome.scenario.name, fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=60)
+    fig.savefig(path, dpi=50)
     plt.close(fig)
     return path
 
