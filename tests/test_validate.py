@@ -1,0 +1,44 @@
+"""`bondbench validate` end to end on a small scenario file: exit codes, the report and the worst miss."""
+
+import re
+
+from bondbench.compare.cli import main
+
+SCENARIO = """
+[[scenario]]
+name = "tiny_{name}"
+machine = "truck"
+duration = 1.2
+speed_kmh = 60.0
+control = "paper"
+[scenario.tolerances]
+base_heave = {tol}
+susp_defl_rl = 0.01
+"""
+
+
+def write(tmp_path, name: str, tol: float):
+    path = tmp_path / f"{name}.toml"
+    path.write_text(SCENARIO.format(name=name, tol=tol))
+    return path
+
+
+def test_within_tolerance_exits_0_and_writes_the_report(tmp_path, capsys):
+    report = tmp_path / "ok"
+    assert main(["validate", "--scenario", str(write(tmp_path, "ok", 0.01)), "--report", str(report)]) == 0
+    text = (report / "report.md").read_text()
+    assert "| tiny_ok | base_heave |" in text and "**NO**" not in text
+    assert (report / "logs" / "tiny_ok.mcap").stat().st_size > 0
+    assert (report / "plots" / "tiny_ok.png").stat().st_size > 0
+    assert "truck_eigenvalues" in text  # the analytical check runs with any truck scenario
+
+
+def test_out_of_tolerance_exits_1_naming_signal_time_and_size(tmp_path, capsys):
+    report = tmp_path / "bad"
+    assert main(["validate", "--scenario", str(write(tmp_path, "bad", 1e-9)), "--report", str(report)]) == 1
+    err = capsys.readouterr().err
+    match = re.search(r"FAIL tiny_bad base_heave: NRMSE (\S+)% > 1e-07%, worst miss (\S+) at t = (\S+) s", err)
+    assert match, err
+    assert float(match.group(2)) > 0 and 0 < float(match.group(3)) <= 1.2
+    assert "susp_defl_rl" not in err  # the other signal passed
+    assert "| tiny_bad | base_heave |" in (report / "report.md").read_text()
