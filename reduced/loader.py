@@ -4,8 +4,10 @@ One rigid chassis (heave, roll, pitch) on four tyres, the wheel anchors repositi
 (Table I), the oscillating rear axle as opposite rear deflections, and the bucket handled without mechanism
 dynamics: the operator model gives the articulation and the cylinder lengths, the planar linkage is solved
 kinematically and the payload's weight enters the chassis at the load point (Fig. 18) until it is released.
-Planar motion (x, y, yaw) follows from articulated-steering kinematics and the commanded speed. The kinematics
-are evaluated once per run on the integrator's stage grid and fed to the compiled bond graph as inputs.
+Planar motion (x, y, yaw) follows from articulated-steering kinematics and the commanded speed; the d'Alembert
+forces of that prescribed motion and of the implement's enter as effort sources. Each tyre rides the effective
+road of a sphere of its radius on the terrain (``loader_envelope``). The kinematics are evaluated once per run
+on the integrator's stage grid and fed to the compiled bond graph as inputs.
 """
 
 from __future__ import annotations
@@ -20,9 +22,10 @@ import numpy as np
 from bondbench.mjcf.errors import BondbenchError
 from bondbench.mjcf.names import LOADER_INPUTS, WHEELS, signal_names
 from bondbench.mjcf.results import RunStats, SimResult
-from bondbench.mjcf.terrain import Bump
+from bondbench.mjcf.terrain import Bump, terrain_height
 
 from .bondgraph import System
+from .loader_envelope import Profiles
 from .loader_graph import build_graph, table_one
 from .loader_operator import commands
 from .loader_params import LoaderParams
@@ -30,6 +33,8 @@ from .loader_path import path, road
 
 DT_MAX = 0.01  # s: RK4 step; the fastest pole (axle limit, ~200 1/s) allows 13 ms; 0.3 % from a 2.5 ms run
 LINKAGE_EVERY = 8  # samples of changing cylinder lengths between exact linkage solutions
+JACOBIAN_STEP = 1e-4  # m of cylinder length: central differences of the load and implement points
+POINTS = ("load_x", "load_z", "implement_x", "implement_z")  # front-frame points that move with the cylinders
 Inputs = Callable[[np.ndarray], dict[str, np.ndarray]]
 
 
@@ -39,6 +44,7 @@ class ReducedLoader:
     def __init__(self, params: LoaderParams, bumps: Sequence[Bump] = ()) -> None:
         self.params = params
         self.bumps = tuple(bumps)
+        self.profiles = Profiles.of(self.bumps)
         self.system = System(build_graph(params))
         self._in = {n: j for j, n in enumerate(self.system.inputs)}
         self._out = {n: j for j, n in enumerate(self.system.outputs)}
@@ -48,6 +54,12 @@ class ReducedLoader:
         self.u_home = self.system.input_vector(self._linkage_inputs(np.zeros(1), home, np.ones(1, bool), index=0))
         self.x_eq = self._equilibrium()
         self.y_eq = self.system.output_values(self.x_eq, self.u_home)
+        self.compression = {w: float(self.y_eq[self._out[f"tyre_{w}.defl"]]) for w in WHEELS}
+        # the drives turn the wheels at speed / loaded radius (README "Operator model"); a sphere in contact rolls
+        # on the point half-way down its penetration: the machine travels this much faster than commanded
+        radius = np.array([params.tyre_radius[w] for w in WHEELS])
+        depth = np.array([self.compression[w] for w in WHEELS])
+        self.travel_ratio = float(np.mean(radius - 0.5 * depth) / np.mean(radius - depth))
 
     @classmethod
     def from_mjcf(cls, path: str | Path | None = None, bumps: Sequence[Bump] = ()) -> ReducedLoader:
@@ -103,7 +115,7 @@ class ReducedLoader:
     def _linkage(self, lift: np.ndarray, tilt: np.ndarray, held: np.ndarray) -> dict[str, np.ndarray]:
         """Linkage solution for commanded cylinder lengths (m): each cylinder shortened by its holding force over
         its stiffness (but not past its end stops), then solved. Adds ``lift_cyl_len`` and ``tilt_cyl_len`` (m,
-        as loaded).
+        as loaded) and the derivatives ``<point>_per_lift`` and ``<point>_per_tilt`` of the POINTS by the lengths.
 
         The pose changes only where a length does, and smoothly: it is solved on every LINKAGE_EVERY-th sample
         of change (and both sides of a release) and interpolated between (error ~1e-6 m at 0.3 m/s pistons).
@@ -122,6 +134,9 @@ class ReducedLoader:
         l1 = np.clip(l1 - f1 / op.lift_stiffness, *(lk.lift_length0 + np.array(op.lift_stroke)))  # end stops
         l2 = np.clip(l2 - f2 / op.tilt_stiffness, *(lk.tilt_length0 + np.array(op.tilt_stroke)))
         solved = {**lk.solve(l1, l2), "lift_cyl_len": l1, "tilt_cyl_len": l2}
+        for name, (d1, d2) in (("lift", (JACOBIAN_STEP, 0.0)), ("tilt", (0.0, JACOBIAN_STEP))):
+            up, down = lk.solve(l1 + d1, l2 + d2), lk.solve(l1 - d1, l2 - d2)
+            solved.update({f"{k}_per_{name}": (up[k] - down[k]) / (2.0 * JACOBIAN_STEP) for k in POINTS})
         if len(at) == len(first):
             return {k: v[run] for k, v in solved.items()}
         idx = np.arange(len(first))
@@ -130,11 +145,14 @@ class ReducedLoader:
     def _linkage_inputs(self, artic, link: dict, held, index=None) -> dict[str, np.ndarray]:
         """Bond-graph inputs from the linkage: the implement's centre of mass and the load point from the
         chassis' centre of mass in chassis axes (the front half turned by alpha/2, as Table I turns its
-        anchors), the payload's weight (N, zero once released); road rates zero."""
+        anchors), the implement's and the payload's weights (N, the payload's zero once released); road rates
+        and inertial moments zero."""
         p = self.params
         fx, fy, fz = p.front_origin
         c, s = np.cos(0.5 * artic), np.sin(0.5 * artic)
-        values = {"cos_half_artic": c, "sin_half_artic": s, "payload_weight": p.payload_mass * p.gravity * held}
+        values = {"cos_half_artic": c, "sin_half_artic": s, "payload_weight": p.payload_mass * p.gravity * held,
+                  "implement_weight": np.full_like(artic, self._implement_mass * p.gravity),
+                  "roll_moment": np.zeros_like(artic), "pitch_moment": np.zeros_like(artic)}  # fmt: skip
         for name, key in (("implement", "implement"), ("payload", "load")):
             x = fx + link[f"{key}_x"]
             values.update(
@@ -164,10 +182,11 @@ class ReducedLoader:
             u = _evaluate(inputs, t)
             cmd = commands(self.params, u, h)
             link = self._linkage(cmd.lift_length, cmd.tilt_length, cmd.held)
-            track = path(self.params, u["speed"], cmd.artic, h)
-            height, rate = road(self.bumps, track, h)
+            track = path(self.params, self.travel_ratio * u["speed"], cmd.artic, h)
+            height, rate = road(self.profiles, track, h, self.params.tyre_radius, self.compression)
             grid.update(cmd=cmd, link=link, track=track, height=height)
             values = self._linkage_inputs(cmd.artic, link, cmd.held)
+            values.update(self._inertial(values, cmd, link, track, self.travel_ratio * u["speed"], h))
             values.update({f"road_rate_{w}": rate[w] for w in WHEELS})
             return values
 
@@ -181,14 +200,49 @@ class ReducedLoader:
         sig["axle_roll"] = tr.x[:, self._state["axle.k"]].copy()
         for name in ("boom_angle", "bucket_angle", "load_x", "load_z", "lift_cyl_len", "tilt_cyl_len"):
             sig[name] = pick(link[name])
+        ground = {w: terrain_height(self.bumps, *(pick(v) for v in track.wheels[w])) for w in WHEELS}
         for w in WHEELS:
+            # README: settled hub height above the terrain under the hub minus the current one; the hub rides
+            # the effective road less the spring's extra compression
             defl = self._out[f"tyre_{w}.defl"]
-            sig[f"tyre_defl_{w}"] = tr.y[:, defl] - self.y_eq[defl]
+            sig[f"tyre_defl_{w}"] = tr.y[:, defl] - self.y_eq[defl] + ground[w] - pick(grid["height"][w])
             sig[f"tyre_load_{w}"] = tr.y[:, self._out[f"tyre_{w}.force"]].copy()
-        poses = self._poses(tr.x, sig, track, {w: pick(z) for w, z in grid["height"].items()}, pick)
+        poses = self._poses(tr.x, sig, track, ground, pick)
         signals = {n: sig[n] for n in signal_names("loader")}
         stats = RunStats(time.perf_counter() - start, tr.steps, tr.rhs_calls, "rk4", dt)
         return SimResult("reduced", tr.t, signals, stats, poses)
+
+    @property
+    def _implement_mass(self) -> float:
+        return self.params.linkage.boom_mass + self.params.linkage.bucket_mass
+
+    def _inertial(self, values: dict, cmd, link: dict, track, speed: np.ndarray, h: float) -> dict[str, np.ndarray]:
+        """d'Alembert loads of the prescribed motion on the grid (step ``h`` s): the implement's and the payload's
+        weights (N) with their vertical accelerations, and the roll and pitch moments (N m) of the machine's
+        planar acceleration and of the implement's horizontal one, each at its height above the ground, where
+        the tyres react it. Accelerations by central differences; the implement's from the cylinder
+        accelerations through the linkage's derivatives (the velocity-squared terms are neglected)."""
+        p = self.params
+        c, s = values["cos_half_artic"], values["sin_half_artic"]
+        along, across = np.gradient(speed, h), speed * np.gradient(track.yaw, h)  # rear-frame axes (m/s^2)
+        held = cmd.held.astype(float)
+        mass = p.mass - p.payload_mass * (1.0 - held)
+        height = p.com[2]  # the centre of mass above the ground (m)
+        roll = mass * (c * across - s * along) * height
+        pitch = -mass * (c * along + s * across) * height
+        accel = {n: np.gradient(np.gradient(length, h), h) for n, length in (("lift", cmd.lift_length),
+                                                                              ("tilt", cmd.tilt_length))}  # fmt: skip
+        out = {}
+        for name, key, m in (
+            ("implement", "implement", self._implement_mass),
+            ("payload", "load", p.payload_mass * held),
+        ):
+            ax, az = (sum(link[f"{key}_{k}_per_{n}"] * a for n, a in accel.items()) for k in ("x", "z"))
+            lever = m * (values[f"{name}_z"] + height)
+            roll = roll + lever * s * ax
+            pitch = pitch - lever * c * ax
+            out[f"{name}_weight"] = m * (p.gravity + az)
+        return {**out, "roll_moment": roll, "pitch_moment": pitch}
 
     def _rear_frame(self, x: np.ndarray, artic: np.ndarray, point: tuple[float, float]):
         """Rear frame from the chassis states: the vertical displacement from equilibrium (m) of its ``point``

@@ -14,8 +14,12 @@
   pivot moves with their average.
 * Weights as effort sources at their points, in local axes: the frame's at its centre of mass, the
   implement's (boom and bucket) at theirs and the payload's at the load point (inputs ``implement_x/y/z`` and
-  ``payload_x/y/z`` from the linkage, the payload's weight the input ``payload_weight``), the lever arms
-  modulated by the chassis roll and pitch (Fig. 18).
+  ``payload_x/y/z`` from the linkage, the weights the inputs ``implement_weight`` and ``payload_weight``, which
+  carry the d'Alembert forces of the implement's prescribed vertical motion), the lever arms modulated by the
+  chassis roll and pitch (Fig. 18).
+* Inertial moments of the prescribed planar motion as modulated effort sources on roll and pitch (inputs
+  ``roll_moment`` and ``pitch_moment``, N m): the d'Alembert forces of the machine's acceleration and of the
+  implement's horizontal motion, at their heights above the ground where the tyres react them.
 """
 
 from __future__ import annotations
@@ -92,9 +96,10 @@ def build_graph(p: LoaderParams) -> BondGraph:
     xf, yf, zf = p.frame_com
     weight = _point(g, "frame", ROLL_LEVER, PITCH_LEVER, {"x": xf, "y": yf, "z": zf}, ORIENTATION)
     g.bond(weight, g.se("frame_weight", p.frame_mass * p.gravity))
-    implement = p.linkage.boom_mass + p.linkage.bucket_mass
-    for name, weight in (("implement", implement * p.gravity), ("payload", "payload_weight")):
+    for name in ("implement", "payload"):
         point = {**ORIENTATION, "x": f"{name}_x", "y": f"{name}_y", "z": f"{name}_z"}
         port = _point(g, name, ROLL_LEVER, PITCH_LEVER, {}, point)
-        g.bond(port, g.se(f"{name}_weight", weight))
+        g.bond(port, g.se(f"{name}_weight", f"{name}_weight"))
+    for axis, moment in (("wx", "roll_moment"), ("wy", "pitch_moment")):
+        g.bond(g.se(moment, moment), f"chassis.{axis}")
     return g

@@ -23,6 +23,7 @@ from .loader_linkage import Linkage
 BODIES = ("rear_frame", "rear_axle", "front_frame", "boom", "bucket", "payload", *(f"wheel_{w}" for w in WHEELS))
 JOINTS = ("axle_roll", "artic", "lift_cyl", "tilt_cyl")
 ACTUATORS = ("steer", "lift", "tilt")  # read for their servo stiffness and response time only
+GEOMS = tuple(f"tyre_{w}" for w in WHEELS)  # the tyres' collision spheres: their radius
 NUMERICS = ("tyre_stiffness", "tyre_damping", "steer_gain", "steer_rate", "lift_speed", "tilt_speed", "k_load",
             "payload_rated_mass")  # fmt: skip
 SITES = {  # site -> the body it must belong to (None: any)
@@ -98,6 +99,7 @@ class LoaderParams:
     track: float  # half track, all wheels (m)
     tyre_stiffness: float
     tyre_damping: float
+    tyre_radius: dict[str, float]  # wheel -> unloaded radius of its collision sphere (m)
     axle: Axle
     linkage: Linkage
     operator: Operator
@@ -126,7 +128,8 @@ def _check_contract(m: mujoco.MjModel, path: Path) -> None:
     """Raise one :class:`ModelFileError` listing every missing or misplaced name of the contract."""
     problems = []
     kinds = ((mujoco.mjtObj.mjOBJ_BODY, BODIES), (mujoco.mjtObj.mjOBJ_JOINT, JOINTS),
-             (mujoco.mjtObj.mjOBJ_ACTUATOR, ACTUATORS), (mujoco.mjtObj.mjOBJ_NUMERIC, NUMERICS))  # fmt: skip
+             (mujoco.mjtObj.mjOBJ_ACTUATOR, ACTUATORS), (mujoco.mjtObj.mjOBJ_NUMERIC, NUMERICS),
+             (mujoco.mjtObj.mjOBJ_GEOM, GEOMS))  # fmt: skip
     for kind, names in kinds:
         what = kind.name.removeprefix("mjOBJ_").lower()
         problems += [f"{what} '{n}'" for n in names if mujoco.mj_name2id(m, kind, n) < 0]
@@ -139,6 +142,7 @@ def _check_contract(m: mujoco.MjModel, path: Path) -> None:
     if problems:
         raise ModelFileError(f"{path}: the loader contract needs {', '.join(problems)}, missing")
     bad = [f"custom numeric '{n}' must be > 0" for n in POSITIVE if not m.numeric(n).data[0] > 0]
+    bad += [f"geom '{n}' must be a sphere" for n in GEOMS if m.geom(n).type[0] != mujoco.mjtGeom.mjGEOM_SPHERE]
     axle = m.joint("axle_roll")
     for what, value in (("stiffness", m.jnt_stiffness[axle.id]), ("damping", m.dof_damping[axle.dofadr[0]])):
         if not (np.isfinite(value) and value >= 0):
@@ -270,6 +274,7 @@ def _read(m: mujoco.MjModel, d: mujoco.MjData, path: Path) -> LoaderParams:
         track=float(np.abs(wheels["fl"][1] - wheels["fr"][1]) / 2),
         tyre_stiffness=numeric("tyre_stiffness"),
         tyre_damping=numeric("tyre_damping"),
+        tyre_radius={w: float(m.geom(f"tyre_{w}").size[0]) for w in WHEELS},
         axle=axle,
         linkage=Linkage.from_sites(local, {"boom": part(boom), "bucket": part(bucket)}),
         operator=operator,

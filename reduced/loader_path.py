@@ -1,4 +1,4 @@
-"""Planar motion of the articulated loader (kinematic, no slip) and the terrain under each wheel along the path.
+"""Planar motion of the articulated loader (kinematic, no slip) and the effective road under each wheel along the path.
 
 The rear axle centre moves at the commanded speed V along the rear-frame heading psi; with the articulation
 pin lr ahead of it and the front axle lf ahead of the pin, no lateral slip at either axle gives
@@ -8,15 +8,14 @@ pin lr ahead of it and the front axle lf ahead of the pin, no lateral slip at ei
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
 from bondbench.mjcf.names import WHEELS
-from bondbench.mjcf.terrain import Bump, terrain_height
 
+from .loader_envelope import Profiles, effective_road
 from .loader_params import LoaderParams
 
 
@@ -68,10 +67,11 @@ def _integrate(speed, artic, h, lr, lf, track, x0, y0, out) -> None:
             out[4 + 2 * j, k] = cy + side * math.cos(heading)
 
 
-def road(bumps: Sequence[Bump], track: Path2D, h: float) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
-    """Terrain height (m) under each wheel and its rate along the path (m/s, central differences)."""
-    xs = np.stack([track.wheels[w][0] for w in WHEELS])
-    ys = np.stack([track.wheels[w][1] for w in WHEELS])
-    z = terrain_height(bumps, xs, ys)
+def road(
+    profiles: Profiles, track: Path2D, h: float, radius: dict[str, float], compression: dict[str, float]
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """Effective road height (m) under each wheel (see :mod:`.loader_envelope`) for its tyre ``radius`` and
+    static ``compression`` (m), and its rate along the path (m/s, central differences)."""
+    z = np.stack([effective_road(profiles, *track.wheels[w], radius[w], compression[w]) for w in WHEELS])
     rate = np.gradient(z, h, axis=1) if z.shape[1] > 1 else np.zeros_like(z)
     return dict(zip(WHEELS, z, strict=True)), dict(zip(WHEELS, rate, strict=True))

@@ -15,6 +15,7 @@ from bondbench.mjcf.errors import ModelFileError, SimulationError
 from bondbench.mjcf.names import WHEELS, signal_names
 from bondbench.mjcf.terrain import Bump, terrain_height
 from bondbench.reduced.loader import ReducedLoader
+from bondbench.reduced.loader_envelope import Profiles, effective_road
 from bondbench.reduced.loader_params import LoaderParams
 
 
@@ -204,3 +205,53 @@ def test_nonfinite_state_stops_with_time_and_state():
     params = dataclasses.replace(LoaderParams.from_mjcf(), tyre_stiffness=-2e7)  # a bad parameter: unstable
     with pytest.raises(SimulationError, match=r"state '.+' became .+ at t = [0-9.]+ s"):
         ReducedLoader(params).simulate(levers(lift=[(0.0, 10.0, 1.0)]), 10.0)
+
+
+def test_envelope_equals_the_point_road_on_a_long_bump_and_spreads_a_short_one(reduced):
+    """A sphere rides a bump much longer than its contact patch at the bump's height; a short one it feels
+    sooner and longer, on gentler flanks, up to its crest. Over a block the first touch is where the corner
+    enters the sphere at its static height, and on a top lower than the static compression d0 the floor still
+    pushes as well (the full model's separate floor and bump contacts): the hub rises by (d0 + H) / 2."""
+    p = reduced.params
+    radius, d0 = p.tyre_radius["fl"], reduced.compression["fl"]
+    x = np.linspace(-30.0, 30.0, 6001)
+    y = np.zeros_like(x)
+    long = Bump(x=0.0, y=0.0, length=40.0, width=2.0, height=0.3)
+    eff, point = effective_road(Profiles.of([long]), x, y, radius, d0), terrain_height([long], x, y)
+    high = point > d0 + 0.05  # the floor no longer touched
+    assert high.sum() > 2000
+    assert np.abs(eff - point)[high].max() < 1e-3
+    short = Bump(x=0.0, y=0.0, length=0.4, width=2.0, height=0.15)
+    eff, point = effective_road(Profiles.of([short]), x, y, radius, d0), terrain_height([short], x, y)
+    assert eff.max() == pytest.approx(short.height, abs=1e-3)  # it rests on the crest
+    slope = np.abs(np.gradient(eff, x)).max()
+    assert 0.5 * np.abs(np.gradient(point, x)).max() > slope > 0.05  # gentler than the bump's flanks
+    assert np.ptp(x[eff > 1e-6]) > 2 * np.ptp(x[point > 0])  # felt over more than twice the bump's length
+    assert np.allclose(eff, eff[::-1], atol=1e-6)  # symmetric bump, symmetric envelope
+    for height, top in ((0.15, 0.15), (0.05, 0.5 * (d0 + 0.05))):
+        block = Bump(x=0.0, y=0.0, length=2.0, width=2.0, height=height, shape="block")
+        reach = 1.0 + math.sqrt(radius**2 - (radius - d0 - height) ** 2)  # centre to corner, horizontally
+        at = np.array([-reach - 0.01, -reach + 0.01, 0.0])
+        eff = effective_road(Profiles.of([block]), at, np.zeros(3), radius, d0)
+        assert abs(eff[0]) < 1e-12 and 1e-6 < eff[1] < 0.01
+        assert eff[2] == pytest.approx(top, abs=1e-6)
+
+
+def test_acceleration_pitches_the_nose_up_and_shifts_load_rearwards(reduced):
+    """The d'Alembert force of the prescribed acceleration at the centre of mass height: slow ramp, so the
+    tyres carry it quasi-statically, the front losing m a h / wheelbase (hand calculation)."""
+    accel = 0.4  # m/s^2 over 5 s
+
+    def inputs(t):
+        z = np.zeros_like(t)
+        return {"steer": z, "speed": accel * np.clip(t - 1.0, 0.0, 5.0), "lift_lever": z, "tilt_lever": z,
+                "unload": z}  # fmt: skip
+
+    r = reduced.simulate(inputs, 5.0)
+    s, p = r.signals, reduced.params
+    ramp = (r.t > 3.0) & (r.t < 5.0)
+    assert s["pitch"][ramp].max() < 0.0 and abs(s["pitch"][r.t < 0.99]).max() < 1e-12
+    front = s["tyre_load_fl"] + s["tyre_load_fr"]
+    base = p.anchors["fl"][0] - p.anchors["rl"][0]
+    transfer = p.mass * accel * reduced.travel_ratio * p.com[2] / base
+    assert front[0] - front[ramp].mean() == pytest.approx(transfer, rel=0.05)
