@@ -22,7 +22,14 @@ EXTRA_PLOTS = {
     "truck": ("base_heave", "base_pitch", "susp_defl_rl", "susp_defl_rr", "tyre_load_fl", "tyre_load_rl"),
     "loader": ("heave", "pitch", "roll", "axle_roll", "artic", "boom_angle", "bucket_angle", "load_x"),
 }
-QUICK = ("truck_rig_60kmh_paper", "truck_drive_60kmh_passive")
+QUICK = (  # one scenario per family
+    "truck_rig_60kmh_paper",
+    "truck_drive_60kmh_passive",
+    "loader_static",
+    "loader_bump_rear_left",
+    "loader_raise_unload",
+    "loader_turn",
+)
 EIGEN_TOLERANCE = 0.01  # relative, SPEC §4: natural frequencies of the two truck models within 1%
 
 
@@ -37,7 +44,7 @@ def select(machines: Sequence[str] | None, names: Sequence[str] | None, quick: b
     else:
         chosen = list(builtin().values())
         if quick:
-            chosen = [s for s in chosen if s.name in QUICK or s.name.startswith("loader_")]
+            chosen = [s for s in chosen if s.name in QUICK]
     if machines:
         chosen = [s for s in chosen if s.machine in machines]
     return chosen
