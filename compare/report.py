@@ -119,7 +119,7 @@ def speed_table(outcomes: Sequence[Outcome]) -> str:
     return "\n".join(lines)
 
 
-def overlay(outcome: Outcome, signals: Sequence[str], path: Path, title: str = "") -> Path:
+def overlay(outcome: Outcome, signals: Sequence[str], path: Path, title: str = "", dpi: int = 50) -> Path:
     """Both models' values of ``signals`` against time, one small axis per signal (two columns), as a PNG."""
     ncols = 2 if len(signals) > 3 else 1
     nrows = -(-len(signals) // ncols)
@@ -138,7 +138,7 @@ def overlay(outcome: Outcome, signals: Sequence[str], path: Path, title: str = "
         ax.set_xlabel("t (s)", fontsize=7)
     fig.suptitle(title or outcome.scenario.name, fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=50)
+    fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
 

@@ -50,6 +50,41 @@ def select(machines: Sequence[str] | None, names: Sequence[str] | None, quick: b
     return chosen
 
 
+# Seed 000's figures: (scenario, signals, caption); each drawn for both models from that scenario's run.
+LOADER_FIGURES = (
+    (
+        "loader_bump_rear_left",
+        ("axle_roll", "tyre_defl_rl", "tyre_defl_rr", "heave"),
+        "Seed 000 Figs. 12-13: a bump under one rear wheel - the axle rolls, the rear wheels move oppositely, the "
+        "machine heaves by the wheels' average",
+    ),
+    (
+        "loader_own_weight",
+        ("axle_roll", "roll"),
+        "Seed 000 Fig. 14: the machine's own weight rolls the axle by nothing",
+    ),
+    (
+        "loader_raise_unload",
+        ("pitch", "tyre_defl_fl", "tyre_defl_rl", "boom_angle"),
+        "Seed 000 Fig. 19: raise the loaded bucket, unload it - the chassis pitches and settles at a new angle, "
+        "front and rear tyre deformations differ",
+    ),
+)
+
+
+def loader_figures(outcomes: Sequence[Outcome], out: Path) -> list[tuple[str, Path]]:
+    """The loader paper's figures, for both models, from the scenarios that reproduce them."""
+    runs = {o.scenario.name: o for o in outcomes if len(o.results) == 2}
+    figures = []
+    for name, signals, caption in LOADER_FIGURES:
+        if name in runs:
+            path = overlay_plot(
+                runs[name], signals, out / f"paper_{name}.png", title=caption.split(":")[0] + f" ({name})"
+            )
+            figures.append((caption, path))
+    return figures
+
+
 def warm_up(scenarios: Sequence[Scenario], mjcf: Path | None) -> None:
     """Run each machine's first scenario once, untimed and unlogged, so that one-off work (numba compiles,
     MJCF compiles, settling) does not count in the first scenario's speed figures."""
@@ -188,10 +223,10 @@ def write_report(
         speed_table(outcomes),
         "",
     ]
-    figures = paper_figures(outcomes, plots)
+    figures = paper_figures(outcomes, plots) + loader_figures(outcomes, plots)
     if figures:
         lines += ["## The paper's figures, both models", ""]
-        lines += [f"![{title}]({relpath(p, out)})\n" for title, p in figures]
+        lines += [f"**{title}**\n\n![{title}]({relpath(p, out)})\n" for title, p in figures]
     if any(not o.scenario.checked for o in outcomes):
         lines += ["## Drive-over: what the point-follower road costs", "", DRIVE_NOTE, ""]
     lines += [
