@@ -332,11 +332,12 @@ class FullTruck:
         name = f"{self.origin.name} ({self.rig})"
         rk4 = model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
         start = time.perf_counter()
+        qpos, qvel, qfrc, ten_length, ctrl_in = data.qpos, data.qvel, data.qfrc_applied, data.ten_length, data.ctrl
         for k in range(n_chunks + 1):
-            data.qpos[layout.road_qpos] = q_road[k]
-            data.qvel[layout.road_dof] = v_road[k]
+            qpos[layout.road_qpos] = q_road[k]
+            qvel[layout.road_dof] = v_road[k]
             if k < n_chunks:
-                data.qfrc_applied[layout.road_dof] = f_road[k]
+                qfrc[layout.road_dof] = f_road[k]
             j = k - n_pre
             sample = j >= 0 and j % out_every == 0
             act = j >= 0 and ctrl_every and j % ctrl_every == 0
@@ -352,17 +353,17 @@ class FullTruck:
                 mujoco.mj_forward(model, data)
             if act:
                 for w in ctrl.loops:
-                    force = ctrl.force(w, susp_eq[w] - data.ten_length[layout.susp[w]])
-                    data.ctrl[layout.actuator[w]] = force
+                    ctrl_in[layout.actuator[w]] = ctrl.force(w, susp_eq[w] - ten_length[layout.susp[w]])
             if sample:
                 record.take(data, j // out_every)
             if split:
                 mujoco.mj_step2(model, data)
-                check(model, data, name)
                 if sample:
                     record.constraint[j // out_every] = data.qfrc_constraint
                 if chunk > 1:
-                    step(model, data, chunk - 1, name)
+                    step(model, data, chunk - 1, name)  # its warning check covers mj_step2's too
+                else:
+                    check(model, data, name)
             elif k < n_chunks:
                 step(model, data, chunk, name)
         wall = time.perf_counter() - start
