@@ -84,6 +84,7 @@ def build_parser() -> argparse.ArgumentParser:
     val.add_argument("--quick", action="store_true", help="one scenario per family")
     val.add_argument("--report", type=Path, default=Path("report"), help="report directory")
     val.add_argument("--mjcf", type=_existing, help="run the loader scenarios on your own loader MJCF")
+    val.add_argument("--no-logs", action="store_true", help="do not write the MCAP logs (the report only)")
 
     bench = sub.add_parser("bench", help="speed and accuracy of the models and integrator settings")
     bench.add_argument("--machine", choices=["truck", "loader"], default="truck")
@@ -153,7 +154,14 @@ def cmd_validate(args: argparse.Namespace) -> int:
         if machines and "truck" in machines:
             raise UsageError("--mjcf swaps the loader's model; drop --machine truck")
         machines = ["loader"]
-    return validate(machines=machines, names=args.scenario, quick=args.quick, report_dir=args.report, mjcf=args.mjcf)
+    return validate(
+        machines=machines,
+        names=args.scenario,
+        quick=args.quick,
+        report_dir=args.report,
+        mjcf=args.mjcf,
+        logs=not args.no_logs,
+    )
 
 
 def cmd_bench(args: argparse.Namespace) -> int:

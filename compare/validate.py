@@ -138,14 +138,16 @@ def validate(
     quick: bool = False,
     report_dir: Path = Path("report"),
     mjcf: Path | None = None,
+    logs: bool = True,
 ) -> int:
     """Run the suite, write ``report_dir/report.md`` with plots and MCAP logs; 0 if everything passed."""
     scenarios = select(machines, names, quick)
     if not scenarios:
         raise BondbenchError("no scenario matches the given --machine/--scenario")
-    logs, plots = report_dir / "logs", report_dir / "plots"
+    log_dir, plots = report_dir / "logs", report_dir / "plots"
     try:
-        logs.mkdir(parents=True, exist_ok=True)
+        if logs:
+            log_dir.mkdir(parents=True, exist_ok=True)
         plots.mkdir(parents=True, exist_ok=True)
     except OSError as err:
         raise ReportError(f"{report_dir}: cannot create the report directory ({err.strerror})") from None
@@ -154,7 +156,11 @@ def validate(
     warm_up(scenarios, mjcf)
     for i, scenario in enumerate(scenarios, start=1):
         t0 = time.perf_counter()
-        outcome = run(scenario, log=logs / f"{scenario.name}.mcap", mjcf=mjcf if scenario.machine == "loader" else None)
+        outcome = run(
+            scenario,
+            log=log_dir / f"{scenario.name}.mcap" if logs else None,
+            mjcf=mjcf if scenario.machine == "loader" else None,
+        )
         outcomes.append(outcome)
         if outcome.checks:
             worst = max(outcome.checks, key=lambda c: c.nrmse / c.tolerance)
@@ -206,7 +212,7 @@ def write_report(
     checks = [c for o in outcomes for c in o.checks] + list(analytic)
     failed = sum(not c.passed for c in checks)
     lines += [
-        f"{len(outcomes)} scenarios, {len(checks)} checks, {failed} failed; suite wall time {wall:.0f} s.",
+        f"{len(outcomes)} scenarios, {len(checks)} checks, {failed} failed; the runs took {wall:.0f} s of wall time (plots and report writing not included).",
         "",
         "## Summary (worst signal of each scenario)",
         "",
@@ -252,7 +258,7 @@ def write_report(
             *([f"*Where the reduced model differs:* {o.scenario.notes}", ""] if o.scenario.notes else []),
             f"![{o.scenario.name}]({relpath(path, out)})",
             "",
-            f"Log: `{relpath(o.log_path, out) if o.log_path else '-'}`",
+            f"Log: `{relpath(o.log_path, out) if o.log_path else 'not written (--no-logs)'}`",
             "",
         ]
         if o.scenario.machine == "loader":

@@ -174,6 +174,7 @@ class System:
         self.n_energy = sum(s.kind != "sensor" for s in eq.states)
         self.inputs = eq.inputs
         self.outputs = eq.outputs
+        self._fastest: dict[tuple[bytes, bytes], float] = {}  # fastest pole (1/s) by linearisation point
         source = _TEMPLATE.format(name=graph.name, rhs=eq.rhs, out=eq.out, bonds=eq.bonds)
         self.source = source
         self._module = _load(source)
@@ -297,8 +298,11 @@ class System:
 
     def check_timestep(self, dt: float, x: np.ndarray, u: np.ndarray) -> None:
         """Refuse an RK4 timestep beyond the stability limit of the linearisation at (x, u)."""
-        lam = self.eigenvalues(x, u)
-        fastest = float(np.abs(lam).max()) if lam.size else 0.0
+        key = (np.asarray(x, float).tobytes(), np.asarray(u, float).tobytes())
+        if key not in self._fastest:  # runs from the same start share their linearisation
+            lam = self.eigenvalues(x, u)
+            self._fastest[key] = float(np.abs(lam).max()) if lam.size else 0.0
+        fastest = self._fastest[key]
         if dt * fastest > RK4_STABILITY:
             raise SimulationError(
                 f"{self.name}: timestep {dt:.3g} s is beyond explicit RK4's stability limit: the fastest pole "
