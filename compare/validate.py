@@ -212,7 +212,8 @@ def write_report(
     checks = [c for o in outcomes for c in o.checks] + list(analytic)
     failed = sum(not c.passed for c in checks)
     lines += [
-        f"{len(outcomes)} scenarios, {len(checks)} checks, {failed} failed; the runs took {wall:.0f} s of wall time (plots and report writing not included).",
+        f"{len(outcomes)} scenarios, {len(checks)} checks, {failed} failed; the runs took {wall:.0f} s of wall "
+        "time (plots and report writing not included).",
         "",
         "## Summary (worst signal of each scenario)",
         "",
