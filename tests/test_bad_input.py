@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import numpy as np
@@ -113,12 +112,10 @@ def test_cli_bad_input_is_one_line(case, files, capsys):
     one_line_error(capsys, main(argv), *needles)
 
 
-@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only directories")
-def test_read_only_output_directory(files, capsys):
-    ro = files["dir"] / "ro"
-    ro.mkdir()
-    ro.chmod(0o555)
-    one_line_error(capsys, main(["run", "truck", "--duration", "0.01", "--out", str(ro / "run.mcap")]), "ro")
+def test_output_under_a_file_cannot_be_written(files, capsys):
+    """An output path whose parent is a plain file cannot be created, even by root: one line, no traceback."""
+    out = files["a_file"] / "run.mcap"
+    one_line_error(capsys, main(["run", "truck", "--duration", "0.01", "--out", str(out)]), "plain.txt")
 
 
 @pytest.mark.parametrize(
