@@ -7,7 +7,6 @@ import pytest
 from bondbench.compare.scenarios import DATA_DIR
 from bondbench.mjcf.names import signal_names
 
-
 LAYOUTS = [
     ("foxglove_layout.json", "truck", "fullbody/base"),
     ("foxglove_layout_loader.json", "loader", "fullbody/rear_frame"),
