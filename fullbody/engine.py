@@ -36,11 +36,6 @@ def compile_spec(spec: mujoco.MjSpec, origin: str | Path = "<spec>") -> mujoco.M
     return model
 
 
-def load_model(path: str | Path) -> mujoco.MjModel:
-    """Load and compile an MJCF file (autoreset disabled)."""
-    return compile_spec(load_spec(path), path)
-
-
 def step(model: mujoco.MjModel, data: mujoco.MjData, nstep: int = 1, name: str = "") -> None:
     """Advance ``nstep`` steps; raise :class:`PhysicsError` on any MuJoCo warning or non-finite state."""
     mujoco.mj_step(model, data, nstep)

@@ -46,7 +46,6 @@ class ReducedLoader:
         self.bumps = tuple(bumps)
         self.profiles = Profiles.of(self.bumps)
         self.system = System(build_graph(params))
-        self._in = {n: j for j, n in enumerate(self.system.inputs)}
         self._out = {n: j for j, n in enumerate(self.system.outputs)}
         self._state = {n: j for j, n in enumerate(self.system.state_names)}
         lk = params.linkage
