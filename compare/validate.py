@@ -220,6 +220,14 @@ def write_report(
         worst_per_scenario(outcomes),
         "",
     ]
+    missed = [o for o in outcomes if not o.passed]
+    if missed:
+        lines += ["## Misses and why", ""]
+        for o in missed:
+            bad = ", ".join(f"{c.signal} {pct(c.nrmse)}" for c in o.checks if not c.passed)
+            why = o.scenario.notes or "no explanation recorded for this scenario yet"
+            lines += [f"* **{o.scenario.name}** ({bad}): {why}"]
+        lines += [""]
     if analytic:
         lines += ["## Analytical checks", "", summary_table(analytic), ""] + [f"{n}\n" for n in notes]
     lines += [
