@@ -13,7 +13,7 @@ import numpy as np
 from bondbench.fullbody.engine import step
 from bondbench.fullbody.loader_build import build_model, numeric, tyre_geom
 from bondbench.mjcf.errors import BondbenchError, ModelFileError
-from bondbench.mjcf.names import LOADER_INPUTS, WHEELS, signal_names
+from bondbench.mjcf.names import LOADER_INPUTS, WHEELS, evaluate_inputs, signal_names
 from bondbench.mjcf.results import RunStats, SimResult
 from bondbench.mjcf.terrain import Bump, terrain_height
 
@@ -210,7 +210,7 @@ class FullLoader:
             raise BondbenchError(f"{self.origin}: sample_rate {sample_rate} Hz does not divide 1/timestep")
         nsteps = int(round(duration / dt))
         t_step = np.arange(nsteps) * dt
-        u = _evaluate(inputs, t_step)
+        u = evaluate_inputs(inputs, t_step, LOADER_INPUTS, "loader inputs")
         s = self._settle()
         d = self._settled_data()
         ctrl = self._commands(u, float(s.qpos[self._qadr["artic"]]), float(s.hub_height.mean()))
@@ -259,20 +259,6 @@ class FullLoader:
         ctrl[:, self._act["lift"]] = np.clip(u["lift_lever"], -1, 1) * op.lift_speed * factor
         ctrl[:, self._act["tilt"]] = np.clip(u["tilt_lever"], -1, 1) * op.tilt_speed * factor
         return ctrl
-
-
-def _evaluate(inputs: Inputs, t: np.ndarray) -> dict[str, np.ndarray]:
-    """Evaluate the operator inputs on ``t``; every name of ``LOADER_INPUTS`` must be there, shaped like ``t``."""
-    values = inputs(t)
-    out = {}
-    for name in LOADER_INPUTS:
-        if name not in values:
-            raise BondbenchError(f"loader inputs: input {name!r} is missing")
-        v = np.broadcast_to(np.asarray(values[name], dtype=float), t.shape)
-        if not np.isfinite(v).all():
-            raise BondbenchError(f"loader inputs: input {name!r} is not finite")
-        out[name] = v
-    return out
 
 
 def _euler(r: np.ndarray) -> np.ndarray:

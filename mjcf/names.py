@@ -6,7 +6,12 @@ deflections are positive in compression; every displacement is measured from sta
 loads are totals (static + dynamic). Wheel suffixes: ``fl fr rl rr``.
 """
 
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import BondbenchError
 
 WHEELS: tuple[str, ...] = ("fl", "fr", "rl", "rr")
 
@@ -86,3 +91,23 @@ INPUTS: dict[str, dict[str, str]] = {"truck": TRUCK_INPUTS, "loader": LOADER_INP
 def signal_names(machine: str) -> list[str]:
     """Names of every signal of ``machine`` ("truck" or "loader"), ``t`` first."""
     return [s.name for s in SIGNALS[machine]]
+
+
+def evaluate_inputs(
+    inputs: Callable[[np.ndarray], dict[str, np.ndarray]], t: np.ndarray, names: Iterable[str], who: str
+) -> dict[str, np.ndarray]:
+    """The named inputs of a vectorised ``inputs(t)``, each finite and shaped like ``t`` (s).
+
+    A missing or non-finite input raises :class:`BondbenchError` naming ``who``, the input and the time.
+    """
+    values = inputs(t)
+    out = {}
+    for name in names:
+        if name not in values:
+            raise BondbenchError(f"{who}: input {name!r} is missing (given: {sorted(values)})")
+        v = np.broadcast_to(np.asarray(values[name], dtype=float), t.shape)
+        bad = ~np.isfinite(v)
+        if bad.any():
+            raise BondbenchError(f"{who}: input {name!r} is not finite at t = {t[bad][0]:.6g} s")
+        out[name] = v
+    return out

@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from bondbench.mjcf.errors import BondbenchError
-from bondbench.mjcf.names import LOADER_INPUTS, WHEELS, signal_names
+from bondbench.mjcf.names import LOADER_INPUTS, WHEELS, evaluate_inputs, signal_names
 from bondbench.mjcf.results import RunStats, SimResult
 from bondbench.mjcf.terrain import Bump, terrain_height
 
@@ -178,7 +178,7 @@ class ReducedLoader:
 
         def system_inputs(t: np.ndarray) -> dict[str, np.ndarray]:
             h = 0.5 * dt
-            u = _evaluate(inputs, t)
+            u = evaluate_inputs(inputs, t, LOADER_INPUTS, "reduced loader")
             cmd = commands(self.params, u, h)
             link = self._linkage(cmd.lift_length, cmd.tilt_length, cmd.held)
             track = path(self.params, self.travel_ratio * u["speed"], cmd.artic, h)
@@ -289,18 +289,3 @@ def _quat(yaw: np.ndarray, pitch: np.ndarray, roll: np.ndarray) -> np.ndarray:
     cr, sr = np.cos(0.5 * roll), np.sin(0.5 * roll)
     return np.column_stack([cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
                             cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy])  # fmt: skip
-
-
-def _evaluate(inputs: Inputs, t: np.ndarray) -> dict[str, np.ndarray]:
-    """The operator inputs on ``t``: every name of ``LOADER_INPUTS``, finite, shaped like ``t``."""
-    values = inputs(t)
-    out = {}
-    for name in LOADER_INPUTS:
-        if name not in values:
-            raise BondbenchError(f"reduced loader: input {name!r} is missing (given: {sorted(values)})")
-        v = np.broadcast_to(np.asarray(values[name], dtype=float), t.shape)
-        bad = ~np.isfinite(v)
-        if bad.any():
-            raise BondbenchError(f"reduced loader: input {name!r} is not finite at t = {t[bad][0]:.6g} s")
-        out[name] = v
-    return out
