@@ -13,7 +13,7 @@ from pathlib import Path
 from bondbench.mjcf import MJCF_DIR
 from bondbench.mjcf.errors import BondbenchError
 
-from .scenarios import CONTROLS, RIGS, Scenario, ScenarioError, builtin, resolve
+from .scenarios import CONTROLS, MAX_SAMPLES, RIGS, Scenario, ScenarioError, builtin, resolve
 
 
 class UsageError(BondbenchError):
@@ -107,6 +107,10 @@ def truck_scenario_from_args(args: argparse.Namespace) -> Scenario:
     template = builtin()["truck_rig_60kmh_passive"]
     from dataclasses import replace
 
+    samples = args.duration * args.sample_rate
+    if not 1 <= samples <= MAX_SAMPLES:
+        raise UsageError(f"run: --duration {args.duration:g} s at --sample-rate {args.sample_rate:g} Hz gives "
+                         f"{samples:.3g} samples; need 1 .. {MAX_SAMPLES:g}")  # fmt: skip
     name = f"truck_{args.rig}_{args.speed:g}kmh_{args.control}".replace(".", "p")
     return replace(
         template,

@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 import json
 import platform
+import re
 from dataclasses import asdict, dataclass, field, replace
 from functools import cache
 from importlib import metadata
@@ -202,6 +203,20 @@ def mjcf_files(machine: str) -> list[Path]:
     return sorted(model_path(machine, "").glob("*.xml"))
 
 
+def with_includes(path: Path) -> list[Path]:
+    """An MJCF file and every file it ``<include>``s, recursively (the files that decide the model)."""
+    found: list[Path] = []
+    todo = [path]
+    while todo:
+        current = todo.pop()
+        if current in found or not current.is_file():
+            continue
+        found.append(current)
+        text = current.read_text(encoding="utf-8", errors="replace")
+        todo += [current.parent / name for name in re.findall(r'<include\s+file="([^"]+)"', text)]
+    return found
+
+
 def sha256(paths: list[Path]) -> dict[str, str]:
     return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in paths}
 
@@ -214,9 +229,7 @@ def write_log(outcome: Outcome, path: Path) -> None:
     meta = {
         "scenario": {k: json.dumps(v) if not isinstance(v, str) else v for k, v in asdict(scenario).items()},
         "parameters": {name: json.dumps(c) for name, c in outcome.counts.items()},
-        "mjcf": sha256(
-            sorted(Path(outcome.mjcf).parent.glob("*.xml")) if outcome.mjcf else mjcf_files(scenario.machine)
-        ),
+        "mjcf": sha256(with_includes(Path(outcome.mjcf)) if outcome.mjcf else mjcf_files(scenario.machine)),
         "versions": versions(),
     }
     any_result = next(iter(outcome.results.values()))

@@ -10,7 +10,7 @@ File format (TOML, read with the standard library)::
     machine = "truck"              # "truck" or "loader"
     description = "..."
     duration = 3.0                 # s
-    sample_rate = 500.0            # Hz, output samples of both models
+    sample_rate = 500.0            # Hz, output samples of both models (default 500 truck, 100 loader)
     # truck only
     speed_kmh = 60.0
     control = "pid"                # passive | p | pid | paper
@@ -43,6 +43,8 @@ DATA_DIR = Path(__file__).resolve().parent / "data"
 CONTROLS = ("passive", "p", "pid", "paper")
 RIGS = ("vertical", "drive")
 MACHINES = ("truck", "loader")
+DEFAULT_RATE = {"truck": 500.0, "loader": 100.0}  # Hz: divides both truck timesteps / the loaders' 2.5 ms
+MAX_SAMPLES = 2_000_000  # duration x sample rate of one run (memory of the sampled trajectories)
 
 Inputs = Callable[[np.ndarray], dict[str, np.ndarray]]
 
@@ -71,6 +73,7 @@ FLOORS: dict[str, float] = {
     "load": 1e3,
     "x": 0.1,
     "y": 0.1,
+    "z": 0.1,
     "angle": 1e-2,
     "artic": 1e-2,
     "len": 1e-2,
@@ -78,14 +81,12 @@ FLOORS: dict[str, float] = {
 
 
 def floor_for(signal: str) -> float:
-    """Nominal range floor of ``signal``, from its family (the name's part after a prefix)."""
-    for part in reversed(re.split(r"_", signal)):
+    """Nominal range floor of ``signal``, from its family: the last part of its name that is one (``_rl`` etc.
+    skipped), e.g. ``susp_defl_rl`` -> defl, ``load_z`` -> z."""
+    for part in reversed(signal.split("_")):
         if part in FLOORS:
             return FLOORS[part]
-    for key, value in FLOORS.items():
-        if key in signal:
-            return value
-    return 1e-3
+    raise ScenarioError(f"signal {signal!r} belongs to no family with a nominal floor ({', '.join(FLOORS)})")
 
 
 @dataclass(frozen=True)
@@ -214,19 +215,30 @@ class _Reader:
         name = table.get("name")
         if not isinstance(name, str) or not re.fullmatch(r"[a-z0-9_]+", name):
             raise self.fail("name", f"must be a string of [a-z0-9_], got {name!r}", after)
+        own = table.get("tolerances", {})
+        if not isinstance(own, dict):
+            raise self.fail("tolerances", "must be a table of signal = NRMSE", after)
         tol_table = dict(defaults.get(machine, {}))
-        tol_table.update(table.get("tolerances", {}))
+        tol_table.update(own)
         common = dict(
             name=name,
             machine=machine,
             description=str(table.get("description", "")),
             duration=self.number(table, "duration", after, 0.0),
-            sample_rate=self.number(table, "sample_rate", after, 0.0, 500.0),
+            sample_rate=self.number(table, "sample_rate", after, 0.0, DEFAULT_RATE[machine]),
             tolerances=self.tolerances(machine, tol_table, after),
             source=self.path,
             checked=self.flag(table, "checked", after, True),
             notes=self.string(table, "notes", after),
         )
+        if common["checked"] and not common["tolerances"]:
+            raise self.fail("name", f"scenario {name!r} is checked but has no tolerances (add "
+                            "[scenario.tolerances] or set checked = false)", after)  # fmt: skip
+        samples = common["duration"] * common["sample_rate"]
+        if samples < 1:
+            raise self.fail("duration", f"must be at least one sample period (1/{common['sample_rate']:g} s)", after)
+        if samples > MAX_SAMPLES:
+            raise self.fail("duration", f"x sample_rate is {samples:.3g} samples, more than {MAX_SAMPLES:g}", after)
         if machine == "truck":
             return Scenario(
                 **common,
@@ -255,19 +267,26 @@ def load_file(path: str | Path) -> list[Scenario]:
         if key not in ("scenario", "sweep", "tolerances"):
             raise reader.fail(key, "unknown top-level key (allowed: scenario, sweep, tolerances)")
     defaults = doc.get("tolerances", {})
-    for machine in defaults:
+    if not isinstance(defaults, dict):
+        raise reader.fail("tolerances", "must be a table of machine tables ([tolerances.truck], ...)")
+    for machine, table in defaults.items():
         if machine not in MACHINES:
             raise reader.fail(machine, f"tolerances are grouped by machine ({', '.join(MACHINES)})")
+        if not isinstance(table, dict):
+            raise reader.fail(machine, f"must be a table of signal = NRMSE ([tolerances.{machine}])")
     scenarios: list[Scenario] = []
-    starts = [i + 1 for i, line in enumerate(text.splitlines()) if line.strip() in ("[[scenario]]", "[[sweep]]")]
-    tables = [("scenario", t) for t in _as_list(doc.get("scenario", []))]
-    tables += [("sweep", t) for t in _as_list(doc.get("sweep", []))]
-    for index, (kind, table) in enumerate(tables):
-        after = starts[index] if index < len(starts) else 0
-        if kind == "scenario":
-            scenarios.append(reader.scenario(table, defaults, after))
-        else:
-            scenarios.extend(_expand_sweep(reader, table, defaults, after))
+    lines = [line.strip() for line in text.splitlines()]
+    for kind in ("scenario", "sweep"):
+        tables = doc.get(kind, [])
+        if not isinstance(tables, list) or not all(isinstance(t, dict) for t in tables):
+            raise reader.fail(kind, f"must be tables written [[{kind}]]")
+        starts = [i + 1 for i, line in enumerate(lines) if line == f"[[{kind}]]"]
+        for index, table in enumerate(tables):
+            after = starts[index] if index < len(starts) else 0
+            if kind == "scenario":
+                scenarios.append(reader.scenario(table, defaults, after))
+            else:
+                scenarios.extend(_expand_sweep(reader, table, defaults, after))
     names = [s.name for s in scenarios]
     for name in names:
         if names.count(name) > 1:
@@ -275,16 +294,16 @@ def load_file(path: str | Path) -> list[Scenario]:
     return scenarios
 
 
-def _as_list(value) -> list[dict]:
-    return value if isinstance(value, list) else [value]
+def _is_number(value) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
 
 
 def _expand_sweep(reader: _Reader, table: dict, defaults: dict, after: int) -> list[Scenario]:
     """A truck sweep: one scenario per (speed, control), named ``<name>_<speed>_<control>``."""
     speeds = table.get("speeds_kmh")
     controls = table.get("controls", ["passive"])
-    if not isinstance(speeds, list) or not speeds:
-        raise reader.fail("speeds_kmh", "a sweep needs a non-empty list of speeds (km/h)", after)
+    if not isinstance(speeds, list) or not speeds or not all(_is_number(v) for v in speeds):
+        raise reader.fail("speeds_kmh", "a sweep needs a non-empty list of speeds (km/h, numbers)", after)
     if not isinstance(controls, list) or not controls:
         raise reader.fail("controls", "must be a non-empty list of controller names", after)
     base = {k: v for k, v in table.items() if k not in ("speeds_kmh", "controls")}

@@ -17,6 +17,8 @@ class PhysicsError(SimulationError):
 def load_spec(path: str | Path) -> mujoco.MjSpec:
     """Parse an MJCF file into an editable spec; a missing or malformed file raises :class:`ModelFileError`."""
     path = Path(path)
+    if path.is_dir():
+        raise ModelFileError(f"{path}: is a directory, not an MJCF file")
     if not path.is_file():
         raise ModelFileError(f"{path}: no such MJCF file")
     try:

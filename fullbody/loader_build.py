@@ -11,11 +11,9 @@ import numpy as np
 from bondbench.fullbody.engine import compile_spec, load_spec
 from bondbench.mjcf.errors import ModelFileError
 from bondbench.mjcf.names import WHEELS
-from bondbench.mjcf.terrain import Bump
+from bondbench.mjcf.terrain import HALFSINE_SEGMENTS, Bump
 
-HALFSINE_SEGMENTS = 32  # facets along x of a half-sine bump mesh: chord error H (1 - cos(pi / 64)) = 0.0012 H
 TYRE_IMPEDANCE = 0.002  # solimp d of the tyre contacts: the constraint adds d / (1 - d) = 0.2 % apparent mass
-TYRE_IMPRATIO = 5000.0  # friction rows 5000x stiffer than the soft normal row: grip with ~no creep
 
 
 def tyre_geom(wheel: str) -> str:
@@ -73,7 +71,7 @@ def build_model(path: Path, timestep: float | None, bumps: Sequence[Bump]) -> mu
             raise ModelFileError(f"{path}: collision geom {tyre_geom(w)!r} is missing")
         body = probe.geom(tyre_geom(w)).bodyid[0]
         a = probe.body_invweight0[body, 0]
-        mu = float(geom.friction[0])
+        mu = float(geom.friction[0])  # the tyre geom's sliding friction; spin/roll friction from it too
         geom.contype = 0
         geom.conaffinity = 0
         for g in ground:
@@ -82,9 +80,8 @@ def build_model(path: Path, timestep: float | None, bumps: Sequence[Bump]) -> mu
                 geomname1=tyre_geom(w),
                 geomname2=g,
                 condim=3,
-                friction=[mu, mu, 0.005, 0.0001, 0.0001],
+                friction=[mu, mu, *geom.friction[1:], geom.friction[2]],  # slide x2, spin, roll x2
                 solref=[-k * (1.0 - d) * a, -c * (1.0 - d) * a],
                 solimp=[d, d, 0.001, 0.5, 2.0],
             )
-    spec.option.impratio = TYRE_IMPRATIO
     return compile_spec(spec, path)

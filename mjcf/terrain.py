@@ -14,6 +14,9 @@ import numpy as np
 from bondbench.mjcf.errors import BondbenchError
 
 SHAPES = ("halfsine", "block")
+# Facets along x of the full model's half-sine bump mesh, and so the reduced model's profile vertices: chord
+# error H (1 - cos(pi / 64)) = 0.12 % of the bump's height.
+HALFSINE_SEGMENTS = 32
 
 
 @dataclass(frozen=True)

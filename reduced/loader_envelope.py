@@ -22,9 +22,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-from bondbench.mjcf.terrain import Bump, terrain_height
+from bondbench.mjcf.terrain import HALFSINE_SEGMENTS, Bump, terrain_height
 
-PROFILE_POINTS = 33  # vertices along a bump: chord error H (1 - cos(pi / 64)) = 0.12 % of its height
+PROFILE_POINTS = HALFSINE_SEGMENTS + 1  # the vertices of the full model's bump mesh (mjcf/terrain.py)
 TOLERANCE = 1e-7  # m, on the hub height
 
 

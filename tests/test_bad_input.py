@@ -16,7 +16,7 @@ from bondbench.mjcf.names import LOADER_INPUTS
 from bondbench.mjcf.terrain import Bump
 from bondbench.reduced.loader import ReducedLoader
 
-SCENARIO = '[[scenario]]\nname = "x"\nmachine = "loader"\nduration = 0.2\n'
+SCENARIO = '[[scenario]]\nname = "x"\nmachine = "loader"\nduration = 0.2\nchecked = false\n'
 MJCF_EDITS = {
     "malformed": ("<tendon>", "<tendon"),
     "no_site": ('<site name="boom_pivot" pos="0.5 0 1.4"/>', ""),
@@ -71,7 +71,7 @@ CASES = {  # name -> (argv with {file} placeholders, words the message must hold
     "negative_stiffness": (LOADER_RUN + ["--mjcf", "{negative_stiffness}"], ["negative_stiffness", "axle_roll"]),
     "mjcf_missing": (LOADER_RUN + ["--mjcf", "{dir}/none.xml"], ["none.xml"]),
     "validate_mjcf_missing": (["validate", "--mjcf", "{dir}/missing.xml"], ["missing.xml"]),
-    "scenario_unknown_key": (["run", "loader", "--scenario", "{unknown_key}"], ["unknown_key.toml:5", "'foo'"]),
+    "scenario_unknown_key": (["run", "loader", "--scenario", "{unknown_key}"], ["unknown_key.toml:6", "'foo'"]),
     "scenario_wrong_type": (["run", "loader", "--scenario", "{wrong_type}"], ["'duration'", "must be a number"]),
     "scenario_lever_range": (["run", "loader", "--scenario", "{lever}"], ["'lift_lever'", "[-1, 1]"]),
     "scenario_unknown_wheel": (["run", "loader", "--scenario", "{wheel}"], ["bumps[0]", "'wheel'"]),

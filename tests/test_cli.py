@@ -17,6 +17,8 @@ from bondbench.compare.cli import main
         (["run", "truck", "--control", "fuzzy"], "invalid choice: 'fuzzy'"),
         (["run", "truck", "--rig", "hover"], "invalid choice: 'hover'"),
         (["run", "truck", "--duration", "0"], "duration (s) must be a positive"),
+        (["run", "truck", "--duration", "0.0001"], "gives 0.05 samples; need 1"),
+        (["run", "truck", "--duration", "1e9"], "gives 5e+11 samples"),
         (["run", "truck", "--out", "/no/such/dir/run.mcap"], "/no/such/dir does not exist"),
         (["run", "truck", "--scenario", "no_such_scenario"], "unknown scenario 'no_such_scenario'"),
         (["validate", "--scenario", "no_such_scenario"], "unknown scenario"),

@@ -127,5 +127,10 @@ def test_raise_and_unload_agree_as_on_the_standard_loader(raise_unload):
     nrmse = {key: {m.signal: m.nrmse for m in o.metrics} for key, o in raise_unload.items()}
     for signal in CHASSIS:
         assert nrmse["compact"][signal] <= 1.25 * nrmse["standard"][signal] + 0.01, signal
-    for signal in ("boom_angle", "lift_cyl_len", "load_z"):
+    for signal in ("boom_angle", "lift_cyl_len"):
         assert nrmse["compact"][signal] < 0.01, signal
+    # the load point agrees while the payload is held (after the release the full model's payload falls)
+    full, red = raise_unload["compact"].results["fullbody"], raise_unload["compact"].results["reduced"]
+    held = full.t < 3.4
+    miss = np.abs(full.signals["load_z"][held] - np.interp(full.t[held], red.t, red.signals["load_z"]))
+    assert miss.max() < 0.01  # m

@@ -103,3 +103,49 @@ def test_half_sine_road_front_then_rear_after_wheelbase_over_speed():
         road["road_rate_rl"][inside],
         atol=1e-4 * height * np.pi * v / length,
     )
+
+
+@pytest.mark.parametrize(
+    ("text", "key"),
+    [
+        ("tolerances = 1\n", "tolerances"),
+        ("[tolerances]\ntruck = 0.01\n", "truck"),
+        ("scenario = 5\n", "scenario"),
+        ('[[scenario]]\nname = "a"\nduration = 1.0\nspeed_kmh = 10.0\ntolerances = 0.01\n', "tolerances"),
+        ('[[sweep]]\nname = "s"\nduration = 1.0\nspeeds_kmh = ["fast"]\n', "speeds_kmh"),
+        ('[[scenario]]\nname = "a"\nduration = 1.0\nspeed_kmh = 10.0\n', "name"),  # checked, no tolerance
+        ('[[scenario]]\nname = "a"\nduration = 0.0001\nspeed_kmh = 10.0\nchecked = false\n', "duration"),
+        ('[[scenario]]\nname = "a"\nduration = 1e9\nspeed_kmh = 10.0\nchecked = false\n', "duration"),
+    ],
+)
+def test_malformed_structure_is_one_line_naming_the_key(tmp_path, text, key):
+    with pytest.raises(ScenarioError) as err:
+        load_file(write(tmp_path, text))
+    assert f"'{key}'" in str(err.value) and "\n" not in str(err.value)
+
+
+def test_line_numbers_follow_each_table_when_a_sweep_comes_first(tmp_path):
+    text = (
+        '[[sweep]]\nname = "s"\nduration = 1.0\nspeeds_kmh = [20]\nchecked = false\n\n'
+        '[[scenario]]\nname = "a"\nduration = -1.0\nspeed_kmh = 10.0\nchecked = false\n'
+    )
+    path = write(tmp_path, text)
+    with pytest.raises(ScenarioError, match=rf"{path}:9: key 'duration'"):
+        load_file(path)
+
+
+def test_every_signal_has_a_floor_of_its_own_family():
+    from bondbench.mjcf.names import SIGNALS
+
+    for signals in SIGNALS.values():
+        for s in signals[1:]:
+            floor = floor_for(s.name)
+            assert floor > 0, s.name
+    assert floor_for("load_z") == floor_for("load_x") == 0.1  # a position, not a force
+    with pytest.raises(ScenarioError, match="no family"):
+        floor_for("mystery")
+
+
+def test_loader_scenarios_default_to_a_rate_the_loader_timestep_divides(tmp_path):
+    (s,) = load_file(write(tmp_path, '[[scenario]]\nname = "l"\nmachine = "loader"\nduration = 1.0\nchecked = false\n'))
+    assert s.sample_rate == 100.0

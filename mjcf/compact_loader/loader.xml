@@ -9,7 +9,7 @@
      and bucket pin -> lip. Angles are in radians. -->
 <mujoco model="compact_wheel_loader">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.0025" integrator="discrete" gravity="0 0 -9.81" cone="elliptic" impratio="100"/>
+  <option timestep="0.0025" integrator="discrete" gravity="0 0 -9.81" cone="elliptic" impratio="5000"/>
 
   <custom>
     <!-- Tyres (per tyre): vertical stiffness (N/m) and damping (N s/m); FullLoader turns them into the direct

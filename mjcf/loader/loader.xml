@@ -1,4 +1,4 @@
-<!-- Articulated wheel loader, mid-size class (~14.6 t machine + 5.5 t payload), after Romero et al. (seed 000):
+<!-- Articulated wheel loader, mid-size class (~15.0 t machine + 5.5 t payload), after Romero et al. (seed 000):
      rear frame (engine, cab, counterweight) on a free joint; oscillating rear axle; front frame on the vertical
      articulation hinge; rigid front axle; four driven wheels with open differentials; lift arm (boom), Z-bar tilt
      linkage (bell crank + link) closed by equality connects; lift and tilt cylinders as barrel + rod with slide
@@ -8,7 +8,7 @@
      x axes run boom pivot -> bucket pin and bucket pin -> lip. Angles are in radians. -->
 <mujoco model="wheel_loader">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.0025" integrator="discrete" gravity="0 0 -9.81" cone="elliptic" impratio="100"/>
+  <option timestep="0.0025" integrator="discrete" gravity="0 0 -9.81" cone="elliptic" impratio="5000"/>
 
   <custom>
     <!-- Tyres (per tyre): vertical stiffness (N/m) and damping (N s/m); FullLoader turns them into the direct
