@@ -27,14 +27,15 @@ from bondbench.mjcf.terrain import Bump, terrain_height
 from .bondgraph import System
 from .loader_envelope import Profiles
 from .loader_graph import build_graph, table_one
-from .loader_operator import commands
+from .loader_grid import LOADS, loads
+from .loader_linkage import POSE
+from .loader_operator import Commands, commands
 from .loader_params import LoaderParams
 from .loader_path import path, road
 
 DT_MAX = 0.01  # s: RK4 step; the fastest pole (axle limit, ~200 1/s) allows 13 ms; 0.3 % from a 2.5 ms run
 LINKAGE_EVERY = 8  # samples of changing cylinder lengths between exact linkage solutions
 JACOBIAN_STEP = 1e-4  # m of cylinder length: central differences of the load and implement points
-POINTS = ("load_x", "load_z", "implement_x", "implement_z")  # front-frame points that move with the cylinders
 Inputs = Callable[[np.ndarray], dict[str, np.ndarray]]
 
 
@@ -48,9 +49,12 @@ class ReducedLoader:
         self.system = System(build_graph(params))
         self._out = {n: j for j, n in enumerate(self.system.outputs)}
         self._state = {n: j for j, n in enumerate(self.system.state_names)}
-        lk = params.linkage
-        home = self._linkage(np.array([lk.lift_length0]), np.array([lk.tilt_length0]), np.ones(1, bool))
-        self.u_home = self.system.input_vector(self._linkage_inputs(np.zeros(1), home, np.ones(1, bool), index=0))
+        lk, op = params.linkage, params.operator
+        self._lift_stops = tuple(lk.lift_length0 + np.array(op.lift_stroke))  # loaded lengths' end stops (m)
+        self._tilt_stops = tuple(lk.tilt_length0 + np.array(op.tilt_stroke))
+        self._load_constants = np.array([*params.front_origin, params.mass, params.payload_mass,
+                                         self._implement_mass, params.com[2], params.gravity])  # fmt: skip
+        self.u_home = self.system.input_vector(self._home_inputs())
         self.x_eq = self._equilibrium()
         self.y_eq = self.system.output_values(self.x_eq, self.u_home)
         self.compression = {w: float(self.y_eq[self._out[f"tyre_{w}.defl"]]) for w in WHEELS}
@@ -85,6 +89,15 @@ class ReducedLoader:
         out.update({f"tyre_compression_{w}": float(self.y_eq[self._out[f"tyre_{w}.defl"]]) for w in WHEELS})
         return out
 
+    def _home_inputs(self) -> dict[str, float]:
+        """Bond-graph inputs at rest in the home pose, the payload held."""
+        lk = self.params.linkage
+        zero = np.zeros(1)
+        cmd = Commands(zero, np.array([lk.lift_length0]), np.array([lk.tilt_length0]), np.ones(1, bool))
+        link, _, _ = self._linkage(cmd.lift_length, cmd.tilt_length, cmd.held)
+        values = {**self._loads(cmd, link, zero, zero, 1.0), **{f"road_rate_{w}": zero for w in WHEELS}}
+        return {k: float(v[0]) for k, v in values.items()}
+
     def _equilibrium(self) -> np.ndarray:
         """Static equilibrium, payload held in the home pose, with the roll, pitch and axle sensors set to the
         orientation the tyre compressions give (the weights' lever arms depend on it)."""
@@ -111,10 +124,10 @@ class ReducedLoader:
         return x
 
     # --- simulation --------------------------------------------------------------------------------
-    def _linkage(self, lift: np.ndarray, tilt: np.ndarray, held: np.ndarray) -> dict[str, np.ndarray]:
+    def _linkage(self, lift: np.ndarray, tilt: np.ndarray, held: np.ndarray) -> tuple[np.ndarray, ...]:
         """Linkage solution for commanded cylinder lengths (m): each cylinder shortened by its holding force over
-        its stiffness (but not past its end stops), then solved. Adds ``lift_cyl_len`` and ``tilt_cyl_len`` (m,
-        as loaded) and the derivatives ``<point>_per_lift`` and ``<point>_per_tilt`` of the POINTS by the lengths.
+        its stiffness (but not past its end stops), then solved. Returns the rows POSE and RATES of
+        :meth:`Linkage.solve_with_rates` and the lift and tilt cylinder lengths as loaded (m).
 
         The pose changes only where a length does, and smoothly: it is solved on every LINKAGE_EVERY-th sample
         of change (and both sides of a release) and interpolated between (error ~1e-6 m at 0.3 m/s pistons).
@@ -130,35 +143,22 @@ class ReducedLoader:
         l1, l2 = lift[first[at]], tilt[first[at]]
         f1, f2 = lk.holding_forces(l1, l2, mass[at], p.gravity)
         op = p.operator
-        l1 = np.clip(l1 - f1 / op.lift_stiffness, *(lk.lift_length0 + np.array(op.lift_stroke)))  # end stops
-        l2 = np.clip(l2 - f2 / op.tilt_stiffness, *(lk.tilt_length0 + np.array(op.tilt_stroke)))
-        solved = {**lk.solve(l1, l2), "lift_cyl_len": l1, "tilt_cyl_len": l2}
-        for name, (d1, d2) in (("lift", (JACOBIAN_STEP, 0.0)), ("tilt", (0.0, JACOBIAN_STEP))):
-            up, down = lk.solve(l1 + d1, l2 + d2), lk.solve(l1 - d1, l2 - d2)
-            solved.update({f"{k}_per_{name}": (up[k] - down[k]) / (2.0 * JACOBIAN_STEP) for k in POINTS})
+        l1 = np.clip(l1 - f1 / op.lift_stiffness, *self._lift_stops)
+        l2 = np.clip(l2 - f2 / op.tilt_stiffness, *self._tilt_stops)
+        solved = lk.solve_with_rates(l1, l2, JACOBIAN_STEP)
         if len(at) == len(first):
-            return {k: v[run] for k, v in solved.items()}
+            return solved[:, run], l1[run], l2[run]
         idx = np.arange(len(first))
-        return {k: np.interp(idx, at, v)[run] for k, v in solved.items()}
+        solved = np.array([np.interp(idx, at, v) for v in solved])
+        return solved[:, run], np.interp(idx, at, l1)[run], np.interp(idx, at, l2)[run]
 
-    def _linkage_inputs(self, artic, link: dict, held, index=None) -> dict[str, np.ndarray]:
-        """Bond-graph inputs from the linkage: the implement's centre of mass and the load point from the
-        chassis' centre of mass in chassis axes (the front half turned by alpha/2, as Table I turns its
-        anchors), the implement's and the payload's weights (N, the payload's zero once released); road rates
-        and inertial moments zero."""
-        p = self.params
-        fx, fy, fz = p.front_origin
-        c, s = np.cos(0.5 * artic), np.sin(0.5 * artic)
-        values = {"cos_half_artic": c, "sin_half_artic": s, "payload_weight": p.payload_mass * p.gravity * held,
-                  "implement_weight": np.full_like(artic, self._implement_mass * p.gravity),
-                  "roll_moment": np.zeros_like(artic), "pitch_moment": np.zeros_like(artic)}  # fmt: skip
-        for name, key in (("implement", "implement"), ("payload", "load")):
-            x = fx + link[f"{key}_x"]
-            values.update(
-                {f"{name}_x": c * x - s * fy, f"{name}_y": s * x + c * fy, f"{name}_z": fz + link[f"{key}_z"]}
-            )
-        values.update({f"road_rate_{w}": np.zeros_like(artic) for w in WHEELS})
-        return {k: float(v[index]) for k, v in values.items()} if index is not None else values
+    def _loads(self, cmd: Commands, link: np.ndarray, yaw: np.ndarray, speed: np.ndarray, h: float) -> dict:
+        """The bond graph's inputs LOADS (name -> array) on the grid (step ``h`` s) from the operator commands, the
+        linkage rows, the heading (rad) and the speed (m/s) (see :func:`.loader_grid.loads`)."""
+        out = np.empty((len(LOADS), len(speed)))
+        loads(cmd.artic, speed, yaw, cmd.lift_length, cmd.tilt_length, cmd.held, link, self._load_constants,
+              h, out)  # fmt: skip
+        return dict(zip(LOADS, out, strict=True))
 
     def simulate(self, inputs: Inputs, duration: float, sample_rate: float = 100.0) -> SimResult:
         """Run from static equilibrium under operator ``inputs(t)`` (names of ``LOADER_INPUTS``).
@@ -180,12 +180,12 @@ class ReducedLoader:
             h = 0.5 * dt
             u = evaluate_inputs(inputs, t, LOADER_INPUTS, "reduced loader")
             cmd = commands(self.params, u, h)
-            link = self._linkage(cmd.lift_length, cmd.tilt_length, cmd.held)
-            track = path(self.params, self.travel_ratio * u["speed"], cmd.artic, h)
+            link, lift, tilt = self._linkage(cmd.lift_length, cmd.tilt_length, cmd.held)
+            speed = self.travel_ratio * u["speed"]
+            track = path(self.params, speed, cmd.artic, h)
             height, rate = road(self.profiles, track, h, self.params.tyre_radius, self.compression)
-            grid.update(cmd=cmd, link=link, track=track, height=height)
-            values = self._linkage_inputs(cmd.artic, link, cmd.held)
-            values.update(self._inertial(values, cmd, link, track, self.travel_ratio * u["speed"], h))
+            grid.update(cmd=cmd, link=link, lift=lift, tilt=tilt, track=track, height=height)
+            values = self._loads(cmd, link, track.yaw, speed, h)
             values.update({f"road_rate_{w}": rate[w] for w in WHEELS})
             return values
 
@@ -197,9 +197,14 @@ class ReducedLoader:
         sig = self._chassis_signals(tr.x, artic)
         sig.update(t=tr.t, yaw=pick(track.yaw), x=pick(track.x), y=pick(track.y), artic=artic)
         sig["axle_roll"] = tr.x[:, self._state["axle.k"]].copy()
-        for name in ("boom_angle", "bucket_angle", "load_x", "load_z", "lift_cyl_len", "tilt_cyl_len"):
-            sig[name] = pick(link[name])
-        ground = {w: terrain_height(self.bumps, *(pick(v) for v in track.wheels[w])) for w in WHEELS}
+        for name in ("boom_angle", "bucket_angle", "load_x", "load_z"):
+            sig[name] = pick(link[POSE.index(name)])
+        sig["lift_cyl_len"], sig["tilt_cyl_len"] = pick(grid["lift"]), pick(grid["tilt"])
+        ground = (
+            {w: terrain_height(self.bumps, *(pick(v) for v in track.wheels[w])) for w in WHEELS}
+            if self.bumps
+            else dict.fromkeys(WHEELS, np.zeros(len(tr.t)))
+        )
         for w in WHEELS:
             # README: settled hub height above the terrain under the hub minus the current one; the hub rides
             # the effective road less the spring's extra compression
@@ -214,34 +219,6 @@ class ReducedLoader:
     @property
     def _implement_mass(self) -> float:
         return self.params.linkage.boom_mass + self.params.linkage.bucket_mass
-
-    def _inertial(self, values: dict, cmd, link: dict, track, speed: np.ndarray, h: float) -> dict[str, np.ndarray]:
-        """d'Alembert loads of the prescribed motion on the grid (step ``h`` s): the implement's and the payload's
-        weights (N) with their vertical accelerations, and the roll and pitch moments (N m) of the machine's
-        planar acceleration and of the implement's horizontal one, each at its height above the ground, where
-        the tyres react it. Accelerations by central differences; the implement's from the cylinder
-        accelerations through the linkage's derivatives (the velocity-squared terms are neglected)."""
-        p = self.params
-        c, s = values["cos_half_artic"], values["sin_half_artic"]
-        along, across = np.gradient(speed, h), speed * np.gradient(track.yaw, h)  # rear-frame axes (m/s^2)
-        held = cmd.held.astype(float)
-        mass = p.mass - p.payload_mass * (1.0 - held)
-        height = p.com[2]  # the centre of mass above the ground (m)
-        roll = mass * (c * across - s * along) * height
-        pitch = -mass * (c * along + s * across) * height
-        accel = {n: np.gradient(np.gradient(length, h), h) for n, length in (("lift", cmd.lift_length),
-                                                                              ("tilt", cmd.tilt_length))}  # fmt: skip
-        out = {}
-        for name, key, m in (
-            ("implement", "implement", self._implement_mass),
-            ("payload", "load", p.payload_mass * held),
-        ):
-            ax, az = (sum(link[f"{key}_{k}_per_{n}"] * a for n, a in accel.items()) for k in ("x", "z"))
-            lever = m * (values[f"{name}_z"] + height)
-            roll = roll + lever * s * ax
-            pitch = pitch - lever * c * ax
-            out[f"{name}_weight"] = m * (p.gravity + az)
-        return {**out, "roll_moment": roll, "pitch_moment": pitch}
 
     def _rear_frame(self, x: np.ndarray, artic: np.ndarray, point: tuple[float, float]):
         """Rear frame from the chassis states: the vertical displacement from equilibrium (m) of its ``point``

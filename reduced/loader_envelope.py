@@ -60,7 +60,7 @@ def effective_road(profiles: Profiles, x: np.ndarray, y: np.ndarray, radius: flo
     (m), its centre at world ``x``, ``y`` (m, arrays alike, in path order: each sample starts from the last)."""
     out = np.zeros(len(x))
     if len(profiles.x):
-        _envelope(profiles.x, profiles.z, profiles.y_low, profiles.y_high, np.ascontiguousarray(x),
+        envelope(profiles.x, profiles.z, profiles.y_low, profiles.y_high, np.ascontiguousarray(x),
                   np.ascontiguousarray(y), radius, compression, out)  # fmt: skip
     return out
 
@@ -97,7 +97,7 @@ def _press(px, pz, ylo, yhi, x, y, z, radius):
 
 
 @njit(cache=True)
-def _envelope(px, pz, ylo, yhi, xs, ys, radius, d0, out) -> None:
+def envelope(px, pz, ylo, yhi, xs, ys, radius, d0, out) -> None:
     """Per sample: the hub height z with penetration sum = d0, by Newton kept inside a bisection bracket."""
     flat = radius - d0
     top = radius + pz.max()

@@ -102,6 +102,15 @@ class Linkage:
         _solve(self._constants, np.ravel(lift), np.ravel(tilt), out)
         return {name: out[k].reshape(lift.shape) for k, name in enumerate(POSE)}
 
+    def solve_with_rates(self, lift_length: np.ndarray, tilt_length: np.ndarray, step: float) -> np.ndarray:
+        """:meth:`solve` for 1-D arrays of cylinder lengths (m) as rows ``POSE`` followed by the rows ``RATES``:
+        the derivatives of the load and implement points by the lift and then the tilt length (m/m, central
+        differences of ``step`` m)."""
+        out = np.empty((len(POSE) + len(RATES), len(lift_length)))
+        _solve_with_rates(self._constants, np.ascontiguousarray(lift_length, float),
+                          np.ascontiguousarray(tilt_length, float), step, out)  # fmt: skip
+        return out
+
     def holding_forces(
         self, lift_length: np.ndarray, tilt_length: np.ndarray, payload_mass: np.ndarray, gravity: float
     ) -> tuple[np.ndarray, np.ndarray]:
@@ -115,6 +124,8 @@ class Linkage:
 
 
 POSE = ("boom", "bucket", "boom_angle", "bucket_angle", "load_x", "load_z", "implement_x", "implement_z")
+POINTS = ("load_x", "load_z", "implement_x", "implement_z")  # the POSE rows that move with the cylinders
+RATES = tuple(f"{k}_per_{n}" for n in ("lift", "tilt") for k in POINTS)
 STEP = 1e-4  # m, virtual displacement of the holding forces
 
 
@@ -159,11 +170,31 @@ def _pose(k: np.ndarray, lift: float, tilt: float):
 @njit(cache=True)
 def _solve(k: np.ndarray, lift: np.ndarray, tilt: np.ndarray, out: np.ndarray) -> None:
     for i in range(lift.shape[0]):
-        boom, bucket, lx, lz, ix, iz = _pose(k, lift[i], tilt[i])
-        rel = k[31] - k[30] + bucket
-        out[0, i], out[1, i], out[2, i] = boom, bucket, k[30] + boom
-        out[3, i] = (rel + math.pi) % (2.0 * math.pi) - math.pi
-        out[4, i], out[5, i], out[6, i], out[7, i] = lx, lz, ix, iz
+        _fill(k, lift[i], tilt[i], out, i)
+
+
+@njit(cache=True)
+def _fill(k: np.ndarray, lift: float, tilt: float, out: np.ndarray, i: int) -> None:
+    """Column ``i`` of the POSE rows of ``out`` for one pair of lengths."""
+    boom, bucket, lx, lz, ix, iz = _pose(k, lift, tilt)
+    rel = k[31] - k[30] + bucket
+    out[0, i], out[1, i], out[2, i] = boom, bucket, k[30] + boom
+    out[3, i] = (rel + math.pi) % (2.0 * math.pi) - math.pi
+    out[4, i], out[5, i], out[6, i], out[7, i] = lx, lz, ix, iz
+
+
+@njit(cache=True)
+def _solve_with_rates(k: np.ndarray, lift: np.ndarray, tilt: np.ndarray, step: float, out: np.ndarray) -> None:
+    """POSE rows, then the central differences of the POINTS (POSE rows 4-7) by lift and by tilt."""
+    up, down = np.empty((8, 1)), np.empty((8, 1))
+    for i in range(lift.shape[0]):
+        _fill(k, lift[i], tilt[i], out, i)
+        for j in range(2):
+            d1, d2 = (step, 0.0) if j == 0 else (0.0, step)
+            _fill(k, lift[i] + d1, tilt[i] + d2, up, 0)
+            _fill(k, lift[i] - d1, tilt[i] - d2, down, 0)
+            for r in range(4):
+                out[8 + 4 * j + r, i] = (up[4 + r, 0] - down[4 + r, 0]) / (2.0 * step)
 
 
 @njit(cache=True)

@@ -15,7 +15,8 @@ from numba import njit
 
 from bondbench.mjcf.names import WHEELS
 
-from .loader_envelope import Profiles, effective_road
+from .loader_envelope import Profiles, envelope
+from .loader_grid import gradient
 from .loader_params import LoaderParams
 
 
@@ -71,7 +72,23 @@ def road(
     profiles: Profiles, track: Path2D, h: float, radius: dict[str, float], compression: dict[str, float]
 ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     """Effective road height (m) under each wheel (see :mod:`.loader_envelope`) for its tyre ``radius`` and
-    static ``compression`` (m), and its rate along the path (m/s, central differences)."""
-    z = np.stack([effective_road(profiles, *track.wheels[w], radius[w], compression[w]) for w in WHEELS])
-    rate = np.gradient(z, h, axis=1) if z.shape[1] > 1 else np.zeros_like(z)
+    static ``compression`` (m), and its rate along the path (m/s, central differences); zero without bumps."""
+    n = len(track.x)
+    if not len(profiles.x):
+        zero = np.zeros(n)
+        return dict.fromkeys(WHEELS, zero), dict.fromkeys(WHEELS, zero)
+    xs = np.stack([track.wheels[w][0] for w in WHEELS])
+    ys = np.stack([track.wheels[w][1] for w in WHEELS])
+    z, rate = np.empty((len(WHEELS), n)), np.empty((len(WHEELS), n))
+    radii = np.array([radius[w] for w in WHEELS])
+    depths = np.array([compression[w] for w in WHEELS])
+    _roads(profiles.x, profiles.z, profiles.y_low, profiles.y_high, xs, ys, radii, depths, h, z, rate)
     return dict(zip(WHEELS, z, strict=True)), dict(zip(WHEELS, rate, strict=True))
+
+
+@njit(cache=True)
+def _roads(px, pz, ylo, yhi, xs, ys, radii, depths, h, z, rate) -> None:
+    """Rows of ``z`` and ``rate``: each wheel's effective road and its rate, one envelope pass per wheel."""
+    for w in range(xs.shape[0]):
+        envelope(px, pz, ylo, yhi, xs[w], ys[w], radii[w], depths[w], z[w])
+        gradient(z[w], h, rate[w])
