@@ -343,11 +343,11 @@ class System:
                 continue
             if name not in values:
                 raise BondbenchError(f"{self.name}: input '{name}' is not given (given: {sorted(values)})")
-            col = np.broadcast_to(np.asarray(values[name], dtype=float), t.shape)
-            bad = ~np.isfinite(col)
-            if bad.any():
-                raise BondbenchError(f"{self.name}: input '{name}' is not finite at t = {t[bad][0]:.6g} s")
-            u[:, j] = col
+            u[:, j] = values[name]  # broadcasts a scalar or a (len(t),) array
+        bad = ~np.isfinite(u)
+        if bad.any():
+            row, col = np.argwhere(bad)[0]
+            raise BondbenchError(f"{self.name}: input '{self.inputs[col]}' is not finite at t = {t[row]:.6g} s")
         return u
 
     def simulate(
