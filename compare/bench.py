@@ -18,10 +18,10 @@ from .report import pct
 from .scenarios import builtin
 
 TRUCK_SCENARIO = "truck_rig_60kmh_paper"
-# Full-model settings compared: (integrator, timestep s). The MJCF's own <option> is the default.
+# Full-model settings compared with the MJCF's own <option> (the default, always listed first):
+# (integrator, timestep s).
 TRUCK_SETTINGS: tuple[tuple[str, float], ...] = (
     ("euler", 5e-4),
-    ("euler", 1 / 3000),
     ("euler", 2.5e-4),
     ("implicitfast", 1e-3),
     ("implicitfast", 5e-4),
@@ -30,7 +30,6 @@ TRUCK_SETTINGS: tuple[tuple[str, float], ...] = (
     ("rk4", 5e-4),
     ("rk4", 2.5e-4),
 )
-AGREEMENT = 0.01  # worst NRMSE against the reduced model that a setting must meet (SPEC §4: < 1%)
 
 
 @dataclass
@@ -43,6 +42,7 @@ class Row:
     worst_nrmse: float
     worst_signal: str
     note: str = ""
+    passes: bool = False  # every signal within the scenario's tolerance against the reduced model
 
 
 def best_of(repeat: int, fn):
@@ -79,7 +79,8 @@ def bench(machine: str = "truck", repeat: int = 3, mjcf=None) -> int:
     ]
     default = full_truck("vertical")
     default_key = (default.integrator_name, round(default.timestep, 12))
-    for integrator, dt in TRUCK_SETTINGS:
+    others = [s for s in TRUCK_SETTINGS if (s[0], round(s[1], 12)) != default_key]
+    for integrator, dt in [(default.integrator_name, default.timestep), *others]:
         is_default = (integrator, round(dt, 12)) == default_key
         label = f"MuJoCo {integrator} {1e3 * dt:.3g} ms" + (" (default)" if is_default else "")
         full = full_truck("vertical", integrator=integrator, timestep=dt)
@@ -93,28 +94,15 @@ def bench(machine: str = "truck", repeat: int = 3, mjcf=None) -> int:
         except SimulationError as err:
             rows.append(Row(label, float("nan"), float("nan"), float("inf"), "-", f"diverged: {err}"))
             continue
-        worst = max(
-            (
-                compare_signal(
-                    t.signal,
-                    res.t,
-                    res.signals[t.signal],
-                    resample(ref.t, ref.signals[t.signal], res.t),
-                    t.floor,
-                )
-                for t in scenario.tolerances
-            ),
-            key=lambda m: m.nrmse,
-        )
-        rows.append(
-            Row(
-                label,
-                res.stats.wall_time_s,
-                scenario.duration / res.stats.wall_time_s,
-                worst.nrmse,
-                worst.signal,
-            )
-        )
+        misses = [
+            (compare_signal(t.signal, res.t, res.signals[t.signal], resample(ref.t, ref.signals[t.signal], res.t),
+                            t.floor), t.nrmse)
+            for t in scenario.tolerances
+        ]  # fmt: skip
+        worst = max((m for m, _ in misses), key=lambda m: m.nrmse)
+        passes = all(m.nrmse <= tol for m, tol in misses)
+        rtf = scenario.duration / res.stats.wall_time_s
+        rows.append(Row(label, res.stats.wall_time_s, rtf, worst.nrmse, worst.signal, passes=passes))
     print(f"bench truck: scenario {TRUCK_SCENARIO} ({scenario.duration:g} s simulated), best of {repeat} warm runs")
     print("reduced model: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
     print("full model:    " + ", ".join(f"{k} {v}" for k, v in default.counts().items()))
@@ -125,11 +113,12 @@ def bench(machine: str = "truck", repeat: int = 3, mjcf=None) -> int:
             f"{r.label:40s} {r.wall_s:9.4f} {r.rtf:8.0f} {speed:8.1f}x  "
             f"{pct(r.worst_nrmse) if np.isfinite(r.worst_nrmse) else '-':>8s} {r.worst_signal} {r.note}"
         )
-    ok = [r for r in rows[1:] if r.worst_nrmse <= AGREEMENT]
+    ok = [r for r in rows[1:] if r.passes]
     if ok:
         fastest = max(ok, key=lambda r: r.rtf)
+        tolerance = max(t.nrmse for t in scenario.tolerances)
         print(
-            f"\nfastest full-model setting within {pct(AGREEMENT)}: {fastest.label} "
+            f"\nfastest full-model setting within {pct(tolerance)}: {fastest.label} "
             f"({fastest.rtf:.0f}x real time; reduced is {fastest.wall_s / ref.stats.wall_time_s:.0f}x faster)"
         )
     return 0

@@ -21,6 +21,7 @@ import numpy as np
 
 from bondbench.mjcf import contract
 from bondbench.mjcf.errors import ModelFileError
+from bondbench.mjcf.files import require_file
 
 # XML tags an element of each kind may have
 TAGS = {
@@ -43,6 +44,7 @@ class XmlIndex:
     that hold non-finite numbers (found while reading)."""
 
     path: Path
+    files: list[Path] = field(default_factory=list)  # the file and every file it includes, as read
     places: dict[str, list[tuple[str, str]]] = field(default_factory=dict)  # name -> [(tag, "file:line")]
     nonfinite: list[str] = field(default_factory=list)
     malformed: list[str] = field(default_factory=list)  # "file:line: expat's reason"
@@ -57,6 +59,7 @@ class XmlIndex:
         if path in seen or not path.is_file():
             return
         seen.add(path)
+        self.files.append(path)
         parser = xml.parsers.expat.ParserCreate()
         includes: list[Path] = []
 
@@ -121,9 +124,7 @@ def check_file(path: str | Path) -> list[str]:
     A file that does not exist or cannot be read raises :class:`~bondbench.mjcf.errors.ModelFileError`;
     malformed XML and compile errors come back as MuJoCo's message (with the file and, where known, the line).
     """
-    path = Path(path)
-    if not path.is_file():
-        raise ModelFileError(f"{path}: no such MJCF file")
+    path = require_file(path)
     try:
         path.read_bytes()
     except OSError as err:

@@ -5,7 +5,6 @@ from __future__ import annotations
 import hashlib
 import json
 import platform
-import re
 from dataclasses import asdict, dataclass, field, replace
 from functools import cache
 from importlib import metadata
@@ -19,10 +18,11 @@ from bondbench.mjcf.names import WHEELS
 from bondbench.mjcf.results import SimResult
 
 from .metrics import SignalMetrics, compare_signal, resample
-from .scenarios import Scenario
+from .scenarios import Scenario, floor_for
 
 MODELS = ("reduced", "fullbody")
 REFERENCE = "fullbody"
+REDUCED_OFFSET_Y = 6.0  # m: the reduced model is drawn this far to the left of the full one in the 3D view
 TF_RATE_HZ = 50.0  # poses for the 3D view are logged at this rate; signals at the scenario's sample rate
 
 
@@ -78,10 +78,10 @@ class Outcome:
 
 
 @cache
-def reduced_truck(path: str | None = None):
+def reduced_truck():
     from bondbench.reduced.truck import ReducedTruck
 
-    return ReducedTruck.from_mjcf(path)
+    return ReducedTruck.from_mjcf()
 
 
 @cache
@@ -92,9 +92,9 @@ def full_truck(rig: str = "vertical", integrator: str | None = None, timestep: f
 
 
 @cache
-def truck_wheel_x(path: str | None = None) -> dict[str, float]:
+def truck_wheel_x() -> dict[str, float]:
     """Longitudinal position (m) of each tyre's road contact at qpos0, read from the compiled truck MJCF."""
-    model = mujoco.MjModel.from_xml_path(str(path or model_path("truck", "truck.xml")))
+    model = mujoco.MjModel.from_xml_path(str(model_path("truck", "truck.xml")))
     data = mujoco.MjData(model)
     mujoco.mj_kinematics(model, data)
     return {w: float(data.site(f"tyre_contact_{w}").xpos[0]) for w in WHEELS}
@@ -166,16 +166,11 @@ def run(
 def compare(outcome: Outcome) -> None:
     """Fill ``outcome.metrics`` (every shared signal) and ``outcome.checks`` (the scenario's tolerances)."""
     ref, other = outcome.results[REFERENCE], outcome.results["reduced"]
-    floors = {tol.signal: tol.floor for tol in outcome.scenario.tolerances}
-    from .scenarios import floor_for
-
     for name in ref.signals:
         if name == "t" or name not in other.signals:
             continue
         values = resample(other.t, other.signals[name], ref.t)
-        outcome.metrics.append(
-            compare_signal(name, ref.t, ref.signals[name], values, floors.get(name, floor_for(name)))
-        )
+        outcome.metrics.append(compare_signal(name, ref.t, ref.signals[name], values, floor_for(name)))
     by_name = {m.signal: m for m in outcome.metrics}
     if not outcome.scenario.checked:
         return
@@ -203,33 +198,20 @@ def mjcf_files(machine: str) -> list[Path]:
     return sorted(model_path(machine, "").glob("*.xml"))
 
 
-def with_includes(path: Path) -> list[Path]:
-    """An MJCF file and every file it ``<include>``s, recursively (the files that decide the model)."""
-    found: list[Path] = []
-    todo = [path]
-    while todo:
-        current = todo.pop()
-        if current in found or not current.is_file():
-            continue
-        found.append(current)
-        text = current.read_text(encoding="utf-8", errors="replace")
-        todo += [current.parent / name for name in re.findall(r'<include\s+file="([^"]+)"', text)]
-    return found
-
-
 def sha256(paths: list[Path]) -> dict[str, str]:
     return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in paths}
 
 
 def write_log(outcome: Outcome, path: Path) -> None:
     """One MCAP file: both models' signals, the inputs, metrics, 3D scene and metadata."""
+    from .check import XmlIndex
     from .mcaplog import RunLog
 
     scenario = outcome.scenario
     meta = {
         "scenario": {k: json.dumps(v) if not isinstance(v, str) else v for k, v in asdict(scenario).items()},
         "parameters": {name: json.dumps(c) for name, c in outcome.counts.items()},
-        "mjcf": sha256(with_includes(Path(outcome.mjcf)) if outcome.mjcf else mjcf_files(scenario.machine)),
+        "mjcf": sha256(XmlIndex.read(Path(outcome.mjcf)).files if outcome.mjcf else mjcf_files(scenario.machine)),
         "versions": versions(),
     }
     any_result = next(iter(outcome.results.values()))
@@ -248,7 +230,9 @@ def write_log(outcome: Outcome, path: Path) -> None:
                 b: p for b, p in result.poses.items() if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, b) >= 0
             }
             result = replace(result, poses=drawn)
-            log.write_scene(model, result, offset_y=6.0 if result.model == "reduced" else 0.0, stride=stride)
+            log.write_scene(
+                model, result, offset_y=REDUCED_OFFSET_Y if result.model == "reduced" else 0.0, stride=stride
+            )
         log.write_metrics(metrics_dict(outcome))
 
 

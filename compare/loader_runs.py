@@ -8,6 +8,7 @@ import mujoco
 import numpy as np
 
 from bondbench.mjcf import model_path
+from bondbench.mjcf.files import compile_file
 from bondbench.mjcf.names import WHEELS
 
 from .scenarios import Inputs, Scenario, ScenarioError
@@ -59,7 +60,7 @@ def loader_inputs(scenario: Scenario) -> Inputs:
 @cache
 def wheel_positions(path: str | None = None) -> dict[str, tuple[float, float]]:
     """World (x, y) of each wheel centre at the home pose, from the compiled loader MJCF (m)."""
-    model = mujoco.MjModel.from_xml_path(str(path or model_path("loader", "scene.xml")))
+    model = compile_file(path or model_path("loader", "scene.xml"))
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, model.keyframe("home").id)
     mujoco.mj_kinematics(model, data)

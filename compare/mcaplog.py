@@ -27,8 +27,6 @@ from typing import IO
 
 import mujoco
 import numpy as np
-from mcap.exceptions import McapError
-from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 
 from bondbench.compare import foxglove
@@ -92,22 +90,6 @@ def columns(rows: list[dict]) -> dict[str, np.ndarray]:
     """Per-field float arrays from decoded sample messages (a field missing from a row reads NaN)."""
     names = list(dict.fromkeys(k for row in rows for k in row))
     return {k: np.array([row.get(k, math.nan) for row in rows], dtype=float) for k in names}
-
-
-def read_signals(path: str | Path, model: str) -> dict[str, np.ndarray]:
-    """Signals of ``model`` (``t`` included) from a complete log written by :class:`RunLog`."""
-    topic = signals_topic(model)
-    try:
-        with open(path, "rb") as f:
-            reader = make_reader(f)
-            rows = [json.loads(m.data) for _, _, m in reader.iter_messages(topics=[topic])]
-    except OSError as err:
-        raise LogError(f"{path}: cannot read MCAP log ({err.strerror})") from None
-    except (McapError, ValueError) as err:
-        raise LogError(f"{path}: not a complete MCAP log ({err})") from None
-    if not rows:
-        raise LogError(f"{path}: no messages on channel {topic}")
-    return columns(rows)
 
 
 def _json(value: object) -> object:

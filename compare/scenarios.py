@@ -55,11 +55,15 @@ class ScenarioError(BondbenchError):
 
 @dataclass(frozen=True)
 class Tolerance:
-    """Largest accepted NRMSE (fraction of the reference's range, range floored at ``floor``)."""
+    """Largest accepted NRMSE (fraction of the reference's range, range floored at :attr:`floor`)."""
 
     signal: str
     nrmse: float
-    floor: float
+
+    @property
+    def floor(self) -> float:
+        """The signal family's nominal range floor (SI units)."""
+        return floor_for(self.signal)
 
 
 # Nominal range floors (SI units) by signal family, so near-zero signals do not fail on noise.
@@ -199,7 +203,7 @@ class _Reader:
                 raise self.fail(signal, f"unknown {machine} signal (see `bondbench scenarios --signals`)", after)
             if isinstance(value, bool) or not isinstance(value, int | float) or not 0 < value < 10:
                 raise self.fail(signal, f"tolerance must be a fraction in (0, 10), got {value!r}", after)
-            out.append(Tolerance(signal, float(value), floor_for(signal)))
+            out.append(Tolerance(signal, float(value)))
         return tuple(out)
 
     def scenario(self, table: dict, defaults: dict, after: int) -> Scenario:
@@ -264,8 +268,14 @@ def load_file(path: str | Path) -> list[Scenario]:
         raise ScenarioError(f"{path}: not valid TOML: {err}") from None
     reader = _Reader(str(path), text)
     for key in doc:
-        if key not in ("scenario", "sweep", "tolerances"):
-            raise reader.fail(key, "unknown top-level key (allowed: scenario, sweep, tolerances)")
+        if key not in ("scenario", "sweep", "tolerances", "analytic"):
+            raise reader.fail(key, "unknown top-level key (allowed: scenario, sweep, tolerances, analytic)")
+    for machine, table in doc.get("analytic", {}).items():
+        if machine not in MACHINES or not isinstance(table, dict):
+            raise reader.fail(machine, "analytic tolerances are tables per machine ([analytic.truck])")
+        for check, value in table.items():
+            if not _is_number(value) or not 0 < value < 1:
+                raise reader.fail(check, f"an analytic tolerance is a fraction in (0, 1), got {value!r}")
     defaults = doc.get("tolerances", {})
     if not isinstance(defaults, dict):
         raise reader.fail("tolerances", "must be a table of machine tables ([tolerances.truck], ...)")
@@ -314,6 +324,16 @@ def _expand_sweep(reader: _Reader, table: dict, defaults: dict, after: int) -> l
             entry["name"] = f"{base.get('name', 'sweep')}_{speed:g}kmh_{control}".replace(".", "p")
             out.append(reader.scenario(entry, defaults, after))
     return out
+
+
+def analytic_tolerance(machine: str, check: str) -> float:
+    """Relative tolerance of an analytical check, from ``[analytic.<machine>]`` in ``compare/data/<machine>.toml``."""
+    path = DATA_DIR / f"{machine}.toml"
+    load_file(path)  # validates the file
+    table = tomllib.loads(path.read_text(encoding="utf-8")).get("analytic", {}).get(machine, {})
+    if check not in table:
+        raise ScenarioError(f"{path}: no [analytic.{machine}] tolerance '{check}'")
+    return float(table[check])
 
 
 def builtin() -> dict[str, Scenario]:

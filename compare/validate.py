@@ -15,7 +15,7 @@ from bondbench.mjcf.errors import BondbenchError
 from .harness import Check, Outcome, full_truck, reduced_truck, run
 from .report import all_signals_table, paper_figures, pct, relpath, speed_table, summary_table, worst_per_scenario
 from .report import overlay as overlay_plot
-from .scenarios import Scenario, builtin, resolve
+from .scenarios import Scenario, analytic_tolerance, builtin, resolve
 
 # Besides the checked signals, each overlay plot shows these (what the reduced model gives up, in pictures).
 EXTRA_PLOTS = {
@@ -30,7 +30,6 @@ QUICK = (  # one scenario per family
     "loader_raise_unload",
     "loader_turn",
 )
-EIGEN_TOLERANCE = 0.01  # relative, SPEC §4: natural frequencies of the two truck models within 1%
 
 
 class ReportError(BondbenchError):
@@ -111,6 +110,7 @@ def match_eigenvalues(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def truck_analytic() -> tuple[list[Check], str]:
     """Natural frequencies of the two truck models (passive linearisation) must agree within 1%."""
+    tolerance = analytic_tolerance("truck", "eigenvalues")
     red = reduced_truck().eigenvalues()
     full = full_truck("vertical").eigenvalues()
     scale = max(np.max(np.abs(red)), 1.0)
@@ -119,14 +119,12 @@ def truck_analytic() -> tuple[list[Check], str]:
     errors = match_eigenvalues(full, red)
     worst = int(np.argmax(errors))
     lam = sorted(full, key=abs)[worst]
-    check = Check(
-        "truck_eigenvalues", "eigenvalues", float(np.max(errors)), EIGEN_TOLERANCE, float(np.max(errors)), 0.0
-    )
+    check = Check("truck_eigenvalues", "eigenvalues", float(np.max(errors)), tolerance, float(np.max(errors)), 0.0)
     osc = sorted({round(abs(x.imag) / (2 * np.pi), 4) for x in full if abs(x.imag) > 1e-6})
     text = (
         f"{len(full)} non-zero eigenvalues of the full model's linearisation (mjd_transitionFD) matched to "
         f"the reduced model's {len(red)}: worst relative distance {pct(check.nrmse)} (at "
-        f"lambda = {lam.real:.4g}{lam.imag:+.4g}j 1/s), tolerance {pct(EIGEN_TOLERANCE)}.\n"
+        f"lambda = {lam.real:.4g}{lam.imag:+.4g}j 1/s), tolerance {pct(tolerance)}.\n"
         f"Damped natural frequencies of the full model (Hz): {', '.join(f'{f:g}' for f in osc)}."
     )
     return [check], text

@@ -8,6 +8,7 @@ import mujoco
 import numpy as np
 
 from bondbench.mjcf.errors import ModelFileError, SimulationError
+from bondbench.mjcf.files import one_line, require_file
 
 
 class PhysicsError(SimulationError):
@@ -16,15 +17,11 @@ class PhysicsError(SimulationError):
 
 def load_spec(path: str | Path) -> mujoco.MjSpec:
     """Parse an MJCF file into an editable spec; a missing or malformed file raises :class:`ModelFileError`."""
-    path = Path(path)
-    if path.is_dir():
-        raise ModelFileError(f"{path}: is a directory, not an MJCF file")
-    if not path.is_file():
-        raise ModelFileError(f"{path}: no such MJCF file")
+    path = require_file(path)
     try:
         return mujoco.MjSpec.from_file(str(path))
     except ValueError as err:
-        raise ModelFileError(f"{path}: {_one_line(err)}") from None
+        raise ModelFileError(f"{path}: {one_line(err)}") from None
 
 
 def compile_spec(spec: mujoco.MjSpec, origin: str | Path = "<spec>") -> mujoco.MjModel:
@@ -32,7 +29,7 @@ def compile_spec(spec: mujoco.MjSpec, origin: str | Path = "<spec>") -> mujoco.M
     try:
         model = spec.compile()
     except ValueError as err:
-        raise ModelFileError(f"{origin}: {_one_line(err)}") from None
+        raise ModelFileError(f"{origin}: {one_line(err)}") from None
     # Never let MuJoCo silently reset a diverged state: we check warnings after every step instead.
     model.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
     return model
@@ -57,7 +54,3 @@ def check(model: mujoco.MjModel, data: mujoco.MjData, name: str = "") -> None:
         info = int(data.warning.lastinfo[i])
         counts[:] = 0
         raise PhysicsError(f"{name or 'model'}: MuJoCo warning {kind} (index {info}) at t = {data.time:.6g} s")
-
-
-def _one_line(err: Exception) -> str:
-    return " ".join(str(err).split())

@@ -16,6 +16,7 @@ import numpy as np
 
 from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import ModelFileError
+from bondbench.mjcf.files import compile_file
 from bondbench.mjcf.names import WHEELS
 
 from .loader_linkage import Linkage
@@ -112,12 +113,7 @@ class LoaderParams:
         them, in one message), raise :class:`ModelFileError`.
         """
         path = Path(path) if path is not None else model_path("loader", "scene.xml")
-        if not path.is_file():
-            raise ModelFileError(f"{path}: no such MJCF file")
-        try:
-            m = mujoco.MjModel.from_xml_path(str(path))
-        except ValueError as err:
-            raise ModelFileError(f"{path}: {' '.join(str(err).split())}") from None
+        m = compile_file(path)
         _check_contract(m, path)
         d = mujoco.MjData(m)
         mujoco.mj_forward(m, d)

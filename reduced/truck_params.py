@@ -10,6 +10,7 @@ import numpy as np
 
 from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import ModelFileError
+from bondbench.mjcf.files import compile_file
 from bondbench.mjcf.names import WHEELS
 
 BODIES = ("base", "cab", "cargo")
@@ -69,12 +70,7 @@ class TruckParams:
     def from_mjcf(cls, path: str | Path | None = None) -> TruckParams:
         """Compile ``path`` (default: the built-in truck.xml) and read the truck contract's names."""
         path = Path(path) if path is not None else model_path("truck", "truck.xml")
-        if not path.is_file():
-            raise ModelFileError(f"{path}: no such MJCF file")
-        try:
-            m = mujoco.MjModel.from_xml_path(str(path))
-        except ValueError as err:
-            raise ModelFileError(f"{path}: {' '.join(str(err).split())}") from None
+        m = compile_file(path)
         d = mujoco.MjData(m)
         mujoco.mj_kinematics(m, d)
 

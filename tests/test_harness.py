@@ -17,7 +17,7 @@ def result(model: str, t: np.ndarray, signals: dict[str, np.ndarray]) -> SimResu
 def outcome_with_miss(miss: float) -> Outcome:
     scenario = replace(
         builtin()["truck_rig_60kmh_pid"],
-        tolerances=(Tolerance("base_heave", 0.01, 1e-3), Tolerance("cab_pitch", 0.01, 1e-3)),
+        tolerances=(Tolerance("base_heave", 0.01), Tolerance("cab_pitch", 0.01)),
     )
     t = np.linspace(0.0, 3.0, 1501)
     heave = 0.01 * np.sin(2 * np.pi * t)

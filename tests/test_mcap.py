@@ -10,7 +10,7 @@ from mcap.reader import make_reader
 
 from bondbench.compare import foxglove
 from bondbench.compare.inspect import read_log
-from bondbench.compare.mcaplog import CHUNK_SIZE, LogError, RunLog, read_signals
+from bondbench.compare.mcaplog import CHUNK_SIZE, LogError, RunLog
 from bondbench.mjcf import model_path
 from bondbench.mjcf.names import INPUTS, signal_names
 from bondbench.mjcf.results import RunStats, SimResult
@@ -57,8 +57,10 @@ def messages(path):
 def test_every_signal_round_trips_exactly(tmp_path, truck_model):
     path = tmp_path / "run.mcap"
     reduced, fullbody = write_run(path, truck_model)
+    log = read_log(path)
+    assert not log.truncated
     for result in (reduced, fullbody):
-        back = read_signals(path, result.model)
+        back = log.signals(result.model)
         assert set(back) == set(signal_names("truck"))
         assert np.array_equal(back["t"], result.t)
         for name, values in result.signals.items():

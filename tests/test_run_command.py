@@ -6,8 +6,16 @@ import numpy as np
 from mcap.reader import make_reader
 
 from bondbench.compare.cli import main
-from bondbench.compare.mcaplog import read_signals
+from bondbench.compare.inspect import read_log
 from bondbench.mjcf.names import WHEELS, signal_names
+
+
+def read_signals(path, model: str) -> dict:
+    """The model's signals from a complete (not truncated) log."""
+    log = read_log(path)
+    assert not log.truncated
+    return log.signals(model)
+
 
 REQUIRED = (
     ["t"]

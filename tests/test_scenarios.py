@@ -149,3 +149,11 @@ def test_every_signal_has_a_floor_of_its_own_family():
 def test_loader_scenarios_default_to_a_rate_the_loader_timestep_divides(tmp_path):
     (s,) = load_file(write(tmp_path, '[[scenario]]\nname = "l"\nmachine = "loader"\nduration = 1.0\nchecked = false\n'))
     assert s.sample_rate == 100.0
+
+
+def test_analytic_tolerances_are_data(tmp_path):
+    from bondbench.compare.scenarios import analytic_tolerance
+
+    assert analytic_tolerance("truck", "eigenvalues") == 0.01
+    with pytest.raises(ScenarioError, match="'eigenvalues': an analytic tolerance is a fraction"):
+        load_file(write(tmp_path, "[analytic.truck]\neigenvalues = 2.0\n"))
