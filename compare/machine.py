@@ -56,8 +56,11 @@ class Machine:
     """One machine, registered once.
 
     ``parse_options(reader, table, after)`` turns the machine's keys of a ``[[scenario]]`` table into its typed
-    options object (``option_keys`` lists the keys it accepts); ``simulate(scenario, model, mjcf, setting)``
-    runs one model (``"reduced"`` or ``"fullbody"``) and returns its result and size figures; ``inputs`` is
+    options object (``option_keys`` lists the keys it accepts); ``simulate(scenario, model, mjcf, setting,
+    sink=None)`` runs one model (``"reduced"`` or ``"fullbody"``) and returns its result and size figures,
+    handing ``sink(part)`` the result's consecutive parts as the model computes them (a full model: at most
+    ``mjcf.timing.STREAM_SECONDS`` of samples each, as it goes; a reduced one: the whole result once; their
+    join is the returned result; timed calls pass none); ``inputs`` is
     the vectorised input function both models receive. ``mjcf`` is a user's MJCF file replacing the built-in
     one (only for machines with a ``check``: the contract every such file must pass). ``variants`` names the
     reduced model's variants (a fidelity ladder, ``--reduced NAME``; empty: one reduced model), the first being
@@ -72,7 +75,7 @@ class Machine:
     parse_options: Callable[[TableReader, dict, int], Any]
     default_sample_rate: float  # Hz: divides the full model's timestep(s)
     inputs: Callable[[Scenario, Path | None], Inputs]
-    simulate: Callable[[Scenario, str, Path | None, Setting | None], tuple[SimResult, Counts]]
+    simulate: Callable[..., tuple[SimResult, Counts]]  # (scenario, model, mjcf, setting, sink=None)
     model_file: Callable[[Path | None], Path]  # the machine's MJCF (bodies drawn in the 3D view)
     mjcf_files: Callable[[Path | None], list[Path]]  # every file the models read (hashed into the log)
     bench: Bench
@@ -110,6 +113,7 @@ class Machine:
         if name not in self.variants:
             raise BondbenchError(f"{self.name} has no reduced variant {name!r} (it has {', '.join(self.variants)})")
         return name
+
     # Sweeps (compare/sweep*.py). ``sweep_scene(scenario)``: the built-in scene a sweep edits for a scenario;
     # ``simulate`` then takes the edited copy as ``mjcf`` (None: a machine with a ``check`` edits its
     # ``scene.xml``; one without takes no MJCF quantities). ``batch_reduced(items, threads)`` and

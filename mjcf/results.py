@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -32,3 +33,22 @@ class SimResult:
     signals: dict[str, np.ndarray]
     stats: RunStats
     poses: dict[str, np.ndarray] = field(default_factory=dict)
+
+    def part(self, start: int, stop: int, stats: RunStats | None = None) -> SimResult:
+        """Samples ``start:stop`` (times, signals, poses) as a result of their own, with ``stats`` (default: these)."""
+        return SimResult(self.model, self.t[start:stop], {k: v[start:stop] for k, v in self.signals.items()},
+                         stats or self.stats, {k: v[start:stop] for k, v in self.poses.items()})  # fmt: skip
+
+    @classmethod
+    def joined(cls, parts: Sequence[SimResult], stats: RunStats) -> SimResult:
+        """The consecutive ``parts`` of one run as one result with ``stats``."""
+        first = parts[0]
+
+        def cat(key: str, name: str) -> np.ndarray:
+            return np.concatenate([getattr(p, key)[name] for p in parts])
+
+        return cls(first.model, np.concatenate([p.t for p in parts]), {k: cat("signals", k) for k in first.signals},
+                   stats, {k: cat("poses", k) for k in first.poses})  # fmt: skip
+
+
+Sink = Callable[[SimResult], None]  # takes a run's consecutive parts as they are computed (see ``mjcf.timing``)

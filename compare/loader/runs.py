@@ -14,7 +14,7 @@ from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import ModelFileError
 from bondbench.mjcf.files import XmlIndex, compile_file
 from bondbench.mjcf.names import WHEELS, Inputs
-from bondbench.mjcf.results import SimResult
+from bondbench.mjcf.results import SimResult, Sink
 from bondbench.mjcf.terrain import Bump
 from bondbench.reduced.loader import VARIANTS, ReducedLoader
 
@@ -66,11 +66,12 @@ def inputs(scenario: Scenario, mjcf: Path | None = None) -> Inputs:
 
 
 def simulate(
-    scenario: Scenario, model: str, mjcf: Path | None = None, setting: Setting | None = None
+    scenario: Scenario, model: str, mjcf: Path | None = None, setting: Setting | None = None, sink: Sink | None = None
 ) -> tuple[SimResult, Counts]:
     """One loader model on ``scenario`` (on the user's MJCF ``mjcf`` if given); ``setting`` may change the full
     model's timestep (its integrator is the MJCF's: the loader needs the discrete one) and picks the reduced
-    variant (``setting.reduced``, a name of VARIANTS; None: the default)."""
+    variant (``setting.reduced``, a name of VARIANTS; None: the default); ``sink`` takes the result's parts as
+    the model computes them."""
     if mjcf is not None:
         require_contract(Path(mjcf))
     bump_set = bumps(scenario, mjcf)
@@ -78,7 +79,8 @@ def simulate(
         loader = reduced_loader(mjcf, bump_set, setting.reduced if setting else None)
     else:
         loader = full_loader(mjcf, bump_set, setting.timestep if setting else None)
-    return loader.simulate(inputs(scenario), scenario.duration, sample_rate=scenario.sample_rate), loader.counts()
+    result = loader.simulate(inputs(scenario), scenario.duration, sample_rate=scenario.sample_rate, sink=sink)
+    return result, loader.counts()
 
 
 def model_file(mjcf: Path | None = None) -> Path:

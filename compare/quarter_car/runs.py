@@ -16,7 +16,7 @@ from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import BondbenchError
 from bondbench.mjcf.files import XmlIndex
 from bondbench.mjcf.names import Inputs
-from bondbench.mjcf.results import SimResult
+from bondbench.mjcf.results import SimResult, Sink
 from bondbench.reduced.bondgraph.batch import VariantSystem, simulate_batch
 from bondbench.reduced.quarter_car import QuarterCarParams, ReducedQuarterCar
 from bondbench.reduced.quarter_car.model import DT as REDUCED_DT
@@ -49,16 +49,18 @@ def inputs(scenario: Scenario, mjcf: Path | None = None) -> Inputs:
 
 
 def simulate(
-    scenario: Scenario, model: str, mjcf: Path | None = None, setting: Setting | None = None
+    scenario: Scenario, model: str, mjcf: Path | None = None, setting: Setting | None = None, sink: Sink | None = None
 ) -> tuple[SimResult, Counts]:
-    """One quarter-car model on ``scenario``; ``setting`` overrides the full model's integrator and timestep.
+    """One quarter-car model on ``scenario``; ``setting`` overrides the full model's integrator and timestep;
+    ``sink`` takes the result's parts as the model computes them.
 
     ``mjcf`` is only ever an edited copy of the built-in scene (a sweep's variant): the command line offers
     ``--mjcf`` only for machines with a contract check.
     """
     sim = reduced_model(mjcf) if model == "reduced" else full_model(setting, mjcf)
     step = {"dt": setting.reduced_step} if model == "reduced" and setting and setting.reduced_step else {}
-    result = sim.simulate(inputs(scenario, mjcf), scenario.duration, sample_rate=scenario.sample_rate, **step)
+    result = sim.simulate(inputs(scenario, mjcf), scenario.duration, sample_rate=scenario.sample_rate, sink=sink,
+                          **step)  # fmt: skip
     return result, sim.counts()
 
 

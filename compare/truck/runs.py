@@ -14,7 +14,7 @@ from bondbench.fullbody.truck.model import SCENES
 from bondbench.mjcf import model_path
 from bondbench.mjcf.files import XmlIndex, compile_file
 from bondbench.mjcf.names import WHEELS, Inputs
-from bondbench.mjcf.results import SimResult
+from bondbench.mjcf.results import SimResult, Sink
 from bondbench.mjcf.truck.control import MODES
 from bondbench.reduced.bondgraph.batch import VariantSystem
 from bondbench.reduced.truck import ReducedTruck
@@ -80,22 +80,32 @@ def inputs(scenario: Scenario, mjcf: Path | None = None) -> Inputs:
 
 
 def simulate(
-    scenario: Scenario, model: str, mjcf: Path | None = None, setting: Setting | None = None
+    scenario: Scenario, model: str, mjcf: Path | None = None, setting: Setting | None = None, sink: Sink | None = None
 ) -> tuple[SimResult, Counts]:
     """One truck model on ``scenario`` (on a sweep's edited scene ``mjcf`` if given); ``setting`` overrides the
-    full model's integrator and timestep."""
+    full model's integrator and timestep; ``sink`` takes the result's parts as the model computes them."""
     o = scenario.options
     if model == "reduced":
         truck = reduced_truck(mjcf)
         step = {"dt": setting.reduced_step} if setting and setting.reduced_step else {}
         result = truck.simulate(
-            inputs(scenario, mjcf), scenario.duration, control=o.control, sample_rate=scenario.sample_rate, **step
+            inputs(scenario, mjcf),
+            scenario.duration,
+            control=o.control,
+            sample_rate=scenario.sample_rate,
+            sink=sink,
+            **step,
         )
         return result, truck.counts()
     full = full_truck(o.rig, setting, mjcf)
     bump = {"height": o.bump_height, "length": o.bump_length, "speed": o.speed} if o.rig == "drive" else None
     result = full.simulate(
-        inputs(scenario, mjcf), scenario.duration, control=o.control, sample_rate=scenario.sample_rate, bump=bump
+        inputs(scenario, mjcf),
+        scenario.duration,
+        control=o.control,
+        sample_rate=scenario.sample_rate,
+        bump=bump,
+        sink=sink,
     )
     return result, full.counts()
 

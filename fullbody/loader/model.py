@@ -17,9 +17,9 @@ from bondbench.mjcf.errors import BondbenchError, ModelFileError
 from bondbench.mjcf.loader.names import INPUTS, SIGNALS
 from bondbench.mjcf.loader.operator import Commands, Operator, operate
 from bondbench.mjcf.names import WHEELS, Inputs, evaluate_inputs, names_of
-from bondbench.mjcf.results import RunStats, SimResult
+from bondbench.mjcf.results import RunStats, SimResult, Sink
 from bondbench.mjcf.terrain import Bump, terrain_height
-from bondbench.mjcf.timing import steps_per
+from bondbench.mjcf.timing import steps_per, stream_parts
 
 DEFAULT_SCENE = model_path("loader", "scene.xml")
 SETTLE_TIME = 3.0  # s with the controls at rest and the tyre damping raised by SETTLE_DAMPING, then FINAL_SETTLE
@@ -181,13 +181,20 @@ class FullLoader:
         return out
 
     def simulate(
-        self, inputs: Inputs, duration: float, sample_rate: float = 100.0, observer: Observer | None = None
+        self,
+        inputs: Inputs,
+        duration: float,
+        sample_rate: float = 100.0,
+        observer: Observer | None = None,
+        sink: Sink | None = None,
     ) -> SimResult:
         """Run from the settled state for ``duration`` s under ``inputs`` (names of ``INPUTS``).
 
         Samples at ``sample_rate`` Hz, which must divide the physics rate; ``observer(model, data)``, if given,
-        is called at every sample (for diagnostics beyond the signals). Raises
-        :class:`~bondbench.mjcf.errors.BondbenchError` on bad inputs and ``PhysicsError`` if MuJoCo diverges.
+        is called at every sample (for diagnostics beyond the signals); ``sink``, if given, with consecutive parts
+        of the result as the run goes (``mjcf.timing.stream_parts``; their stats the run's, with the wall time
+        so far), the result being their join. Raises :class:`~bondbench.mjcf.errors.BondbenchError` on bad inputs and
+        ``PhysicsError`` if MuJoCo diverges.
         """
         m = self.model
         dt = m.opt.timestep
@@ -202,28 +209,44 @@ class FullLoader:
         cmd = operate(self.op, u, dt, artic0=float(s.qpos[self._qadr["artic"]]))
         ctrl = self._controls(cmd, u["speed"], float(s.hub_height.mean()))
         release = nsteps if cmd.held.all() else int(np.argmin(cmd.held))  # the first step released
-        rec = _Recorder(self, nsteps // per_sample + 1)
-        rec.sample(d)
+        n_out = nsteps // per_sample + 1
+        rec = _Recorder(self, n_out)
+        parts: list[SimResult] = []
+        ends = {stop: start for start, stop in stream_parts(n_out, sample_rate)} if sink else {}
+        spent = 0.0
+
+        def sample() -> None:
+            nonlocal spent
+            rec.sample(d)
+            if rec.i in ends:
+                paused = time.perf_counter()
+                parts.append(rec.result(self._stats(paused - wall - spent, nsteps), ends[rec.i]))
+                sink(parts[-1])
+                spent += time.perf_counter() - paused
+
         wall = time.perf_counter()
+        sample()
         for k in range(nsteps):
             if k == release:
                 d.eq_active[self._hold] = 0
             d.ctrl[:] = ctrl[k]
             step(m, d, 1, self.origin)
             if (k + 1) % per_sample == 0:
-                rec.sample(d)
+                sample()
                 if observer is not None:
                     observer(m, d)
-        wall = time.perf_counter() - wall
-        integrator = mujoco.mjtIntegrator(m.opt.integrator).name.removeprefix("mjINT_").lower()
-        stats = RunStats(
+        stats = self._stats(time.perf_counter() - wall - spent, nsteps)
+        return SimResult.joined(parts, stats) if sink else rec.result(stats)
+
+    def _stats(self, wall: float, nsteps: int) -> RunStats:
+        integrator = mujoco.mjtIntegrator(self.model.opt.integrator).name.removeprefix("mjINT_").lower()
+        return RunStats(
             wall_time_s=wall,
             steps=nsteps,
             rhs_calls=nsteps * (4 if integrator == "rk4" else 1),
             integrator=integrator,
-            timestep_s=dt,
+            timestep_s=self.model.opt.timestep,
         )
-        return rec.result(stats)
 
     def _controls(self, cmd: Commands, speed: np.ndarray, rolling_radius: float) -> np.ndarray:
         """Actuator controls at every step (rows) from the operator's commands and the travel ``speed`` (m/s): the
@@ -264,6 +287,7 @@ class _Recorder:
         self.front_pos = np.zeros((n, 3))
         self.pose = np.zeros((n, len(self.bodies), 7))
         self.loads = np.zeros((n, len(WHEELS)))
+        self.yaw = np.zeros(n)  # rad, from the settled heading (wrapped)
         self.qadr = [loader._qadr["artic"], loader._qadr["axle_roll"]]
         self.i = 0
 
@@ -281,16 +305,18 @@ class _Recorder:
         self.loads[i] = self.loader._tyre_loads(d)
         self.i += 1
 
-    def result(self, stats: RunStats) -> SimResult:
-        ld, n = self.loader, self.i
+    def result(self, stats: RunStats, start: int = 0) -> SimResult:
+        """The signals and poses of the samples ``start`` to the last one taken."""
+        ld, n, i0 = self.loader, self.i, start
         s = ld._settle()
-        site = {name: self.site_pos[:n, j] for j, name in enumerate(self.SITES)}
-        wheels = self.site_pos[:n, len(self.SITES) :]
-        rot_r, rot_f = self.rot[:n, 0], self.rot[:n, 1]
-        euler = np.stack([_euler(r) for r in rot_r]) - s.euler
+        site = {name: self.site_pos[i0:n, j] for j, name in enumerate(self.SITES)}
+        wheels = self.site_pos[i0:n, len(self.SITES) :]
+        rot_f = self.rot[i0:n, 1]
+        euler = np.stack([_euler(r) for r in self.rot[i0:n, 0]]) - s.euler
+        self.yaw[i0:n] = euler[:, 2]  # unwrapped over every sample so far
 
         def local(p: np.ndarray) -> np.ndarray:  # world points -> front frame
-            return np.einsum("nji,nj->ni", rot_f, p - self.front_pos[:n])
+            return np.einsum("nji,nj->ni", rot_f, p - self.front_pos[i0:n])
 
         def plane_angle(v: np.ndarray) -> np.ndarray:
             return np.arctan2(v[:, 2], v[:, 0])
@@ -300,15 +326,15 @@ class _Recorder:
         load = local(site["payload"])
         hub = wheels[..., 2] - terrain_height(ld.bumps, wheels[..., 0], wheels[..., 1])
         sig = {
-            "t": self.t[:n].copy(),
-            "heave": self.com_z[:n] - s.com_z,
+            "t": self.t[i0:n].copy(),
+            "heave": self.com_z[i0:n] - s.com_z,
             "roll": euler[:, 0],
             "pitch": euler[:, 1],
-            "yaw": np.unwrap(euler[:, 2]),
+            "yaw": np.unwrap(self.yaw[:n])[i0:],
             "x": site["axle_pivot"][:, 0].copy(),
             "y": site["axle_pivot"][:, 1].copy(),
-            "axle_roll": self.q[:n, 1].copy(),
-            "artic": self.q[:n, 0].copy(),
+            "axle_roll": self.q[i0:n, 1].copy(),
+            "artic": self.q[i0:n, 0].copy(),
             "boom_angle": boom,
             "bucket_angle": np.angle(np.exp(1j * (plane_angle(lip - pin) - boom))),
             "lift_cyl_len": np.linalg.norm(site["boom_lift_pin"] - site["lift_cyl_base"], axis=1),
@@ -319,7 +345,7 @@ class _Recorder:
         for j, w in enumerate(WHEELS):
             sig[f"tyre_defl_{w}"] = s.hub_height[j] - hub[:, j]
         for j, w in enumerate(WHEELS):
-            sig[f"tyre_load_{w}"] = self.loads[:n, j].copy()
+            sig[f"tyre_load_{w}"] = self.loads[i0:n, j].copy()
         signals = {name: sig[name] for name in names_of(SIGNALS)}
-        poses = {name: self.pose[:n, j].copy() for j, name in enumerate(ld._body)}
+        poses = {name: self.pose[i0:n, j].copy() for j, name in enumerate(ld._body)}
         return SimResult(model="fullbody", t=signals["t"], signals=signals, stats=stats, poses=poses)

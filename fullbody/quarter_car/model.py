@@ -24,8 +24,8 @@ from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import BondbenchError, ModelFileError
 from bondbench.mjcf.names import evaluate_inputs, names_of
 from bondbench.mjcf.quarter_car.names import INPUTS, SIGNALS
-from bondbench.mjcf.results import RunStats, SimResult
-from bondbench.mjcf.timing import steps_per
+from bondbench.mjcf.results import RunStats, SimResult, Sink
+from bondbench.mjcf.timing import steps_per, stream_parts
 
 BODIES = ("body", "wheel")  # the machine's bodies (the scene adds the road plate)
 LINEARISATION_STEP = 1e-5  # s, Euler step of the discrete map behind eigenvalues()
@@ -147,13 +147,15 @@ class FullQuarterCar:
         cont = np.block([[np.zeros((n, n)), np.eye(n)], [stiff, damp]])
         return np.sort_complex(np.linalg.eigvals(cont))
 
-    def simulate(self, inputs, duration: float, sample_rate: float = 1000.0) -> SimResult:
+    def simulate(self, inputs, duration: float, sample_rate: float = 1000.0, sink: Sink | None = None) -> SimResult:
         """Run from static equilibrium; signals sampled at ``t = k / sample_rate``, k = 0..N.
 
         Parameters
         ----------
         inputs: ``inputs(t)`` gives ``road`` (m) and ``road_rate`` (m/s), vectorised over ``t`` (s);
-        duration (s); sample_rate (Hz): its period must be a whole number of timesteps.
+        duration (s); sample_rate (Hz): its period must be a whole number of timesteps; sink: called with
+        consecutive parts of the result as the run goes (``mjcf.timing.stream_parts``; their stats the run's,
+        with the wall time so far), the result being their join.
 
         Returns
         -------
@@ -184,6 +186,9 @@ class FullQuarterCar:
         name = f"{self.origin.name}"
         qpos, qvel, qfrc = data.qpos, data.qvel, data.qfrc_applied
         i_body, i_wheel = lay.qpos["body"], lay.qpos["wheel"]
+        parts: list[SimResult] = []
+        ends = {stop - 1: start for start, stop in stream_parts(n_out + 1, sample_rate)} if sink else {}
+        spent = 0.0
         start = time.perf_counter()
         for n in range(n_steps + 1):
             qpos[lay.road_qpos] = q_road[n]
@@ -194,30 +199,43 @@ class FullQuarterCar:
                 time_rec[r] = data.time
                 rec[r, 0], rec[r, 1] = qpos[i_body], qpos[i_wheel]
                 rec[r, 2:] = np.concatenate([data.ten_length, data.ten_velocity])
+                if r in ends:
+                    paused = time.perf_counter()
+                    first = ends[r]
+                    parts.append(self._result(rec[first : r + 1], time_rec[first : r + 1], paused - start - spent,
+                                              n_steps, duration, sample_rate, first))  # fmt: skip
+                    sink(parts[-1])
+                    spent += time.perf_counter() - paused
             if n == n_steps:
                 break
             qfrc[lay.road_dof] = f_road[n]
             step(model, data, 1, name)
-        wall = time.perf_counter() - start
+        wall = time.perf_counter() - start - spent
+        if sink is not None:
+            return SimResult.joined(parts, self._stats(wall, n_steps))
         return self._result(rec, time_rec, wall, n_steps, duration, sample_rate)
 
-    def _result(self, rec: np.ndarray, time_rec: np.ndarray, wall: float, n_steps: int, duration: float,
-                sample_rate: float) -> SimResult:  # fmt: skip
-        """The signals of recorded samples: rows [body qpos, wheel qpos, tendon lengths, tendon velocities]."""
-        model, lay, name = self.model, self.layout, self.origin.name
-        n_out = len(rec) - 1
-        stats = RunStats(
+    def _stats(self, wall: float, n_steps: int) -> RunStats:
+        model = self.model
+        return RunStats(
             wall_time_s=wall,
             steps=n_steps,
             rhs_calls=n_steps * (4 if model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 else 1),
             integrator=self.integrator_name,
             timestep_s=float(model.opt.timestep),
         )
+
+    def _result(self, rec: np.ndarray, time_rec: np.ndarray, wall: float, n_steps: int, duration: float,
+                sample_rate: float, first: int = 0) -> SimResult:  # fmt: skip
+        """The signals of recorded samples ``first, first + 1, ...``: rows [body qpos, wheel qpos, tendon
+        lengths, tendon velocities]."""
+        model, lay, name = self.model, self.layout, self.origin.name
+        stats = self._stats(wall, n_steps)
         i_body, i_wheel = lay.qpos["body"], lay.qpos["wheel"]
         nt = model.ntendon
         length, velocity = rec[:, 2 : 2 + nt], rec[:, 2 + nt :]
         sig = {
-            "t": np.arange(n_out + 1) / sample_rate,
+            "t": np.arange(first, first + len(rec)) / sample_rate,
             "body_heave": rec[:, 0] - self.qpos_eq[i_body],
             "wheel_heave": rec[:, 1] - self.qpos_eq[i_wheel],
         }

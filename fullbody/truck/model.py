@@ -13,6 +13,7 @@ from __future__ import annotations
 import copy
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -27,8 +28,8 @@ from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import BondbenchError, ModelFileError, SimulationError
 from bondbench.mjcf.files import numeric
 from bondbench.mjcf.names import WHEELS, Inputs
-from bondbench.mjcf.results import RunStats, SimResult
-from bondbench.mjcf.timing import steps_per
+from bondbench.mjcf.results import RunStats, SimResult, Sink
+from bondbench.mjcf.timing import steps_per, stream_parts
 from bondbench.mjcf.truck.control import Gains, laws
 from bondbench.mjcf.truck.names import BODIES, POINTS, SIGNALS
 
@@ -263,6 +264,7 @@ class FullTruck:
         control: str = "passive",
         sample_rate: float = 1000.0,
         bump: dict | None = None,
+        sink: Sink | None = None,
     ) -> SimResult:
         """Run one scenario from static equilibrium; signals sampled at ``t = k / sample_rate``, k = 0..N.
 
@@ -274,6 +276,9 @@ class FullTruck:
         ``{"height": H, "length": L, "speed": V}`` (m, m, m/s); the front tyres' contact points reach the bump
         start at t = 0 (the run starts one tyre radius of travel earlier, at rest, and that lead-in is not
         sampled), the rear ones A/V later.
+        sink: called with consecutive parts of the result as the run goes (``mjcf.timing.stream_parts``: each
+        under ``STREAM_SECONDS`` of samples; their stats the run's, with the wall time so far); the result is
+        their join.
 
         Returns
         -------
@@ -296,29 +301,37 @@ class FullTruck:
         scene = self._scene(road)
         plan = _Plan.of(scene.model, duration, sample_rate, self.gains.ts if active else None, road)
         drive = _RoadDrive.of(scene, plan, inputs, road)
-        record, wall = self._run(scene, plan, drive, RearControl(self.gains, control))
         model = scene.model
-        steps = plan.n_chunks * plan.chunk
-        stats = RunStats(
-            wall_time_s=wall,
-            steps=steps,
-            rhs_calls=steps * (4 if model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 else 1),
-            integrator=integrator_name(model),
-            timestep_s=plan.dt,
-        )
         t_out = plan.t_out
         roads = _rig_road_heights(inputs, t_out) if road is None else _drive_road_heights(model, road, t_out)
+        parts: list[SimResult] = []
+
+        def emit(start: int, stop: int, wall: float) -> None:
+            rows = record.rows(start, stop)
+            part = SimResult("fullbody", t_out[start:stop], self._signals(scene, rows, {w: v[start:stop] for w, v in
+                             roads.items()}), _stats(model, plan, wall), self._poses(scene, rows))  # fmt: skip
+            parts.append(part)
+            sink(part)
+
+        record = _Record(model, plan.n_out + 1)
+        wall = self._run(scene, plan, drive, RearControl(self.gains, control), record, emit if sink else None)
+        stats = _stats(model, plan, wall)
+        if sink is not None:
+            return SimResult.joined(parts, stats)
         signals = self._signals(scene, record, roads)
         return SimResult("fullbody", t_out, signals, stats, self._poses(scene, record))
 
-    def _run(self, scene: _Scene, plan: _Plan, drive: _RoadDrive, ctrl: RearControl) -> tuple[_Record, float]:
-        """Step ``scene`` through ``plan`` with the road driven kinematically and the controllers sampled;
-        returns the record and the wall time (s) of the stepping loop."""
+    def _run(self, scene: _Scene, plan: _Plan, drive: _RoadDrive, ctrl: RearControl, record: _Record,
+             emit: Callable[[int, int, float], None] | None = None) -> float:  # fmt: skip
+        """Step ``scene`` through ``plan`` with the road driven kinematically and the controllers sampled into
+        ``record``; ``emit(start, stop, wall)`` (if given) is called once samples ``start:stop`` of a streamed
+        part are recorded. Returns the wall time (s) of the stepping loop (emitting excluded)."""
         model, layout = scene.model, scene.layout
         data = mujoco.MjData(model)
         data.qpos[:] = scene.qpos_eq
         data.time = plan.t_chunk[0]
-        record = _Record(model, plan.n_out + 1)
+        ends = {stop - 1: start for start, stop in stream_parts(plan.n_out + 1, plan.sample_rate)}
+        spent = 0.0
         susp_eq = {w: scene.length_eq[layout.susp[w]] for w in ctrl.loops}
         name = f"{self.origin.name} ({self.rig})"
         rk4 = model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
@@ -365,7 +378,11 @@ class FullTruck:
                     check(model, data, name)
             elif k < n_chunks:
                 step(model, data, chunk, name)
-        return record, time.perf_counter() - start
+            if emit is not None and sample and j // out_every in ends:
+                paused = time.perf_counter()
+                emit(ends[j // out_every], j // out_every + 1, paused - start - spent)
+                spent += time.perf_counter() - paused
+        return time.perf_counter() - start - spent
 
     def stepper(self, inputs: Inputs, period: float, control: str = "passive") -> FullTruckStepper:
         """A step interface on the vertical rig over the road ``inputs(t)``: :meth:`FullTruckStepper.step`
@@ -455,6 +472,7 @@ class _Plan:
     ctrl_every: int  # chunks between controller samples (0: no controller)
     t_chunk: np.ndarray  # s, start of each chunk (negative in the lead-in)
     t_out: np.ndarray  # s, sample times
+    sample_rate: float  # Hz
 
     @classmethod
     def of(cls, model: mujoco.MjModel, duration: float, sample_rate: float, ctrl_period: float | None,
@@ -477,6 +495,7 @@ class _Plan:
             ctrl_every=ctrl_steps // chunk if ctrl_steps else 0,
             t_chunk=(np.arange(n_chunks + 1) - n_pre) * period,
             t_out=np.arange(n_out + 1) / sample_rate,
+            sample_rate=sample_rate,
         )
 
     @property
@@ -518,6 +537,13 @@ class _Record:
         self.ctrl = np.empty((n, model.nu))
         self.constraint = np.empty((n, model.nv))
 
+    def rows(self, start: int, stop: int) -> _Record:
+        """Samples ``start:stop`` (views)."""
+        part = object.__new__(_Record)
+        for key, value in vars(self).items():
+            setattr(part, key, value[start:stop])
+        return part
+
     def take(self, data: mujoco.MjData, i: int) -> None:
         self.time[i] = data.time
         self.qpos[i] = data.qpos
@@ -527,6 +553,17 @@ class _Record:
         self.velocity[i] = data.ten_velocity
         self.ctrl[i] = data.ctrl
         self.constraint[i] = data.qfrc_constraint
+
+
+def _stats(model: mujoco.MjModel, plan: _Plan, wall: float) -> RunStats:
+    steps = plan.n_chunks * plan.chunk
+    return RunStats(
+        wall_time_s=wall,
+        steps=steps,
+        rhs_calls=steps * (4 if model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 else 1),
+        integrator=integrator_name(model),
+        timestep_s=plan.dt,
+    )
 
 
 def truck_weight(model: mujoco.MjModel) -> float:

@@ -22,7 +22,7 @@ import numpy as np
 from bondbench.mjcf.errors import BondbenchError
 from bondbench.mjcf.loader.names import INPUTS, SIGNALS
 from bondbench.mjcf.names import WHEELS, Inputs, evaluate_inputs, names_of
-from bondbench.mjcf.results import RunStats, SimResult
+from bondbench.mjcf.results import RunStats, SimResult, Sink
 from bondbench.mjcf.terrain import Bump, terrain_height
 from bondbench.mjcf.timing import steps_per
 
@@ -178,12 +178,14 @@ class ReducedLoader:
               h, out)  # fmt: skip
         return dict(zip(LOADS, out, strict=True))
 
-    def simulate(self, inputs: Inputs, duration: float, sample_rate: float = 100.0) -> SimResult:
+    def simulate(self, inputs: Inputs, duration: float, sample_rate: float = 100.0, sink: Sink | None = None
+                 ) -> SimResult:  # fmt: skip
         """Run from static equilibrium under operator ``inputs(t)`` (names of ``INPUTS``).
 
         Returns every LOADER_SIGNAL at t = k/sample_rate (displacements from equilibrium) and the world poses of
         ``rear_frame`` and the wheels. ``stats.wall_time_s`` covers the whole call: kinematics, integration and
-        signals. A non-finite state raises :class:`~bondbench.mjcf.errors.SimulationError` (time and state).
+        signals. ``sink``, if given, gets the whole result once it is done. A non-finite state raises
+        :class:`~bondbench.mjcf.errors.SimulationError` (time and state).
         """
         start = time.perf_counter()
         if not (duration > 0 and sample_rate > 0):
@@ -232,7 +234,10 @@ class ReducedLoader:
         poses = self._poses(tr.x, sig, track, ground, pick, shift, hubs)
         signals = {n: sig[n] for n in names_of(SIGNALS)}
         stats = RunStats(time.perf_counter() - start, tr.steps, tr.rhs_calls, "rk4", dt)
-        return SimResult("reduced", tr.t, signals, stats, poses)
+        result = SimResult("reduced", tr.t, signals, stats, poses)
+        if sink is not None:
+            sink(result)
+        return result
 
     def _grid_inputs(self, cmd: Kinematics, link: np.ndarray, track, speed: np.ndarray, rate: dict, h: float,
                      grid: dict) -> dict[str, np.ndarray]:  # fmt: skip

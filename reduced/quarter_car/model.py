@@ -14,7 +14,7 @@ import numpy as np
 
 from bondbench.mjcf.names import evaluate_inputs, names_of
 from bondbench.mjcf.quarter_car.names import INPUTS, SIGNALS
-from bondbench.mjcf.results import RunStats, SimResult
+from bondbench.mjcf.results import RunStats, SimResult, Sink
 
 from ..bondgraph import BondGraph, System, Trajectory
 from ..vehicle import rk4_consistent_rate
@@ -91,13 +91,18 @@ class ReducedQuarterCar:
 
         return system_inputs
 
-    def simulate(self, inputs, duration: float, sample_rate: float = 1000.0, dt: float = DT) -> SimResult:
+    def simulate(self, inputs, duration: float, sample_rate: float = 1000.0, dt: float = DT,
+                 sink: Sink | None = None) -> SimResult:  # fmt: skip
         """Run from static equilibrium with ``inputs(t)`` giving ``road`` (m) and ``road_rate`` (m/s).
 
         Returns every signal of ``SIGNALS`` at t = k/sample_rate (displacements from equilibrium, forces
         total) and the bodies' world poses; stats hold the wall time of the compiled integration only.
+        ``sink``, if given, gets the whole result once it is done.
         """
-        return self.result(self.trajectory(inputs, duration, sample_rate, dt))
+        result = self.result(self.trajectory(inputs, duration, sample_rate, dt))
+        if sink is not None:
+            sink(result)
+        return result
 
     def result(self, tr: Trajectory) -> SimResult:
         """The signals and poses of a raw trajectory (see :meth:`simulate`)."""

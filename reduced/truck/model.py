@@ -19,7 +19,7 @@ import numpy as np
 
 from bondbench.mjcf.errors import BondbenchError
 from bondbench.mjcf.names import WHEELS, names_of
-from bondbench.mjcf.results import RunStats, SimResult
+from bondbench.mjcf.results import RunStats, SimResult, Sink
 from bondbench.mjcf.timing import steps_per
 from bondbench.mjcf.truck.control import ACTIVE, laws
 from bondbench.mjcf.truck.names import INPUTS, SIGNALS
@@ -161,13 +161,16 @@ class ReducedTruck:
         return TruckStepper(self, inputs, period, control, dt)
 
     def simulate(self, inputs, duration: float, control: str = "passive", sample_rate: float = 1000.0,
-                 dt: float = 0.5e-3) -> SimResult:  # fmt: skip
+                 dt: float = 0.5e-3, sink: Sink | None = None) -> SimResult:  # fmt: skip
         """Run from static equilibrium with road inputs ``inputs(t)`` (INPUTS) and controller ``control``.
 
         Returns every TRUCK_SIGNAL at t = k/sample_rate and the world poses of the bodies; stats hold the wall
-        time of the compiled integration only.
+        time of the compiled integration only. ``sink``, if given, gets the whole result once it is done.
         """
-        return self.result(self.trajectory(inputs, duration, control, sample_rate, dt), dt)
+        result = self.result(self.trajectory(inputs, duration, control, sample_rate, dt), dt)
+        if sink is not None:
+            sink(result)
+        return result
 
     def result(self, tr: Trajectory, dt: float) -> SimResult:
         """The signals and poses of a raw trajectory ``tr`` (see :meth:`simulate`); ``dt``: its RK4 step (s)."""
