@@ -23,6 +23,7 @@ from bondbench.fullbody.statics import static_equilibrium
 from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import BondbenchError, ModelFileError
 from bondbench.mjcf.names import evaluate_inputs, names_of
+from bondbench.mjcf.quarter_car.contract import Actuator, suspension_actuator
 from bondbench.mjcf.quarter_car.names import INPUTS, SIGNALS
 from bondbench.mjcf.results import RunStats, SimResult
 from bondbench.mjcf.timing import steps_per
@@ -42,6 +43,7 @@ class _Layout:
     free_dofs: np.ndarray  # every DOF but the driven road plate
     susp: int
     tyre: int
+    actuator: Actuator | None  # the active suspension force (None: a passive scene)
 
     @classmethod
     def of(cls, model: mujoco.MjModel, origin: str | Path) -> _Layout:
@@ -59,6 +61,7 @@ class _Layout:
             free_dofs=np.setdiff1d(np.arange(model.nv), [int(road.dofadr[0])]),
             susp=get("tendon", "susp").id,
             tyre=get("tendon", "tyre").id,
+            actuator=suspension_actuator(model, origin),
         )
 
 
@@ -74,6 +77,9 @@ class FullQuarterCar:
         mujoco.mj_forward(model, data)
         self.qpos_eq = data.qpos.copy()
         self.length_eq = data.ten_length.copy()
+        mujoco.mj_resetData(model, data)
+        mujoco.mj_kinematics(model, data)
+        self.xpos0 = {b: data.body(b).xpos.copy() for b in BODIES}  # m, world, at qpos0
 
     @classmethod
     def from_mjcf(
@@ -204,7 +210,7 @@ class FullQuarterCar:
     def _result(self, rec: np.ndarray, time_rec: np.ndarray, wall: float, n_steps: int, duration: float,
                 sample_rate: float) -> SimResult:  # fmt: skip
         """The signals of recorded samples: rows [body qpos, wheel qpos, tendon lengths, tendon velocities]."""
-        model, lay, name = self.model, self.layout, self.origin.name
+        model, name = self.model, self.origin.name
         n_out = len(rec) - 1
         stats = RunStats(
             wall_time_s=wall,
@@ -213,22 +219,30 @@ class FullQuarterCar:
             integrator=self.integrator_name,
             timestep_s=float(model.opt.timestep),
         )
-        i_body, i_wheel = lay.qpos["body"], lay.qpos["wheel"]
+        sig = {"t": np.arange(n_out + 1) / sample_rate, **self.signals_of(rec)}
+        if not np.allclose(time_rec, sig["t"], rtol=0.0, atol=1e-9 * max(duration, 1.0)):
+            raise BondbenchError(f"{name}: sample times drifted from k/sample_rate")  # a timestep bookkeeping bug
+        signals = {n: sig[n] for n in names_of(SIGNALS)}
+        return SimResult("fullbody", sig["t"], signals, stats, self._poses(sig))
+
+    def signals_of(self, rec: np.ndarray, active: float = 0.0) -> dict[str, np.ndarray]:
+        """Every signal of ``SIGNALS`` but time from recorded rows [body qpos, wheel qpos, tendon lengths,
+        tendon velocities]; ``active``: the actuator's force on the suspension (N, compression +), zero in a
+        passive run."""
+        model, lay = self.model, self.layout
         nt = model.ntendon
         length, velocity = rec[:, 2 : 2 + nt], rec[:, 2 + nt :]
         sig = {
-            "t": np.arange(n_out + 1) / sample_rate,
-            "body_heave": rec[:, 0] - self.qpos_eq[i_body],
-            "wheel_heave": rec[:, 1] - self.qpos_eq[i_wheel],
+            "body_heave": rec[:, 0] - self.qpos_eq[lay.qpos["body"]],
+            "wheel_heave": rec[:, 1] - self.qpos_eq[lay.qpos["wheel"]],
         }
         for label, tid, force in (("susp", lay.susp, "susp_force"), ("tyre", lay.tyre, "tyre_load")):
             spring = model.tendon_stiffness[tid] * (model.tendon_lengthspring[tid, 0] - length[:, tid])
             sig[f"{label}_defl"] = self.length_eq[tid] - length[:, tid]
             sig[force] = spring - model.tendon_damping[tid] * velocity[:, tid]
-        if not np.allclose(time_rec, sig["t"], rtol=0.0, atol=1e-9 * max(duration, 1.0)):
-            raise BondbenchError(f"{name}: sample times drifted from k/sample_rate")  # a timestep bookkeeping bug
-        signals = {n: sig[n] for n in names_of(SIGNALS)}
-        return SimResult("fullbody", sig["t"], signals, stats, self._poses(sig))
+        if active:
+            sig["susp_force"] = sig["susp_force"] + active
+        return sig
 
     # --- open loop on mujoco.rollout (fullbody/rollout.py) ----------------------------------------------
     def rollout_sensors(self) -> list[tuple[str, str]]:
@@ -273,12 +287,10 @@ class FullQuarterCar:
 
     def _poses(self, sig: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         """World poses [x y z qw qx qy qz] of the bodies: their qpos0 place displaced by the heave."""
-        data = mujoco.MjData(self.model)
-        mujoco.mj_kinematics(self.model, data)
         poses = {}
         for b in BODIES:
             pose = np.zeros((len(sig["t"]), 7))
-            pose[:, :3] = data.body(b).xpos
+            pose[:, :3] = self.xpos0[b]
             pose[:, 2] += sig[f"{b}_heave"]
             pose[:, 3] = 1.0
             poses[b] = pose

@@ -49,4 +49,10 @@
     <spatial name="susp" class="spring" stiffness="20000" damping="1500">
       <site site="body_susp"/><site site="wheel_susp"/></spatial>
   </tendon>
+
+  <actuator>
+    <!-- Active suspension: a force along the suspension (N, positive pushes body and wheel apart, as a compressed
+         spring does), limited to half the sprung weight; ctrl 0 leaves the passive car. -->
+    <motor name="susp_act" tendon="susp" gear="1" ctrllimited="true" ctrlrange="-2000 2000"/>
+  </actuator>
 </mujoco>

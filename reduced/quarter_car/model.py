@@ -3,7 +3,9 @@
 Two 1-junctions carry the upward velocities of the sprung mass (``body``) and the wheel (``wheel``), each with
 its I and its weight as an Se. The suspension and the tyre are a C and an R on a 1-junction (common
 compression rate) hung from a 0-junction between their two ends: suspension wheel -> body, tyre road -> wheel,
-the road velocity an Sf. Both springs are positive in compression; their efforts push their two ends apart.
+the road velocity an Sf. Both springs are positive in compression; their efforts push their two ends apart. The
+MJCF's suspension motor, if the scene has one, is a modulated Se on the suspension's 1-junction: its effort, the
+motor's gain times gear times its ctrl (the input named as the actuator), adds to the spring's.
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from bondbench.mjcf.names import evaluate_inputs, names_of
+from bondbench.mjcf.names import TIME, evaluate_inputs, names_of
 from bondbench.mjcf.quarter_car.names import INPUTS, SIGNALS
 from bondbench.mjcf.results import RunStats, SimResult
 
@@ -24,7 +26,8 @@ DT = 0.5e-3  # s: RK4 step; the fastest pole (wheel hop, about 74 1/s) needs dt 
 
 
 def build_graph(p: QuarterCarParams) -> BondGraph:
-    """The quarter-car's bond graph: 2 I, 2 C, 2 R, 2 Se (weights), 1 Sf (road velocity ``road_rate``)."""
+    """The quarter-car's bond graph: 2 I, 2 C, 2 R, 2 Se (weights), 1 Sf (road velocity ``road_rate``) and the
+    active force's Se (input: the actuator's ctrl) when the scene has the actuator."""
     g = BondGraph("reduced quarter_car")
     for name, mass in (("body", p.sprung_mass), ("wheel", p.unsprung_mass)):
         v = g.one(f"{name}.v")
@@ -41,6 +44,9 @@ def build_graph(p: QuarterCarParams) -> BondGraph:
         g.bond(ends, rate)
         g.bond(rate, g.c(f"{name}.k", k))
         g.bond(rate, g.r(f"{name}.c", c))
+        if name == "susp" and p.actuator is not None:
+            a = p.actuator
+            g.bond(rate, g.se("susp.active", "gain * ctrl", params={"gain": a.gain}, signals={"ctrl": a.name}))
         g.output(f"{name}.force", ends, "effort")  # N, compression +
         g.output(f"{name}.defl", f"{name}.k", "state")  # m, compression from the unstressed length
     return g
@@ -83,11 +89,17 @@ class ReducedQuarterCar:
         return self.system.simulate(self.x_eq, self.system_inputs(inputs), duration, dt, sample_rate)
 
     def system_inputs(self, inputs):
-        """The bond graph's inputs (``road_rate``, m/s) from the scenario's ``road`` and ``road_rate``."""
+        """The bond graph's inputs from the scenario's ``road`` and ``road_rate``: ``road_rate`` (m/s) and the
+        actuator's ctrl (zero)."""
+
+        actuator = self.params.actuator
 
         def system_inputs(t: np.ndarray) -> dict[str, np.ndarray]:
             given = evaluate_inputs(inputs, t, INPUTS, "reduced quarter_car")
-            return {"road_rate": rk4_consistent_rate(t, given["road"], given["road_rate"])}
+            out = {"road_rate": rk4_consistent_rate(t, given["road"], given["road_rate"])}
+            if actuator is not None:
+                out[actuator.name] = np.zeros_like(t)  # passive unless a stepper holds the actuator's ctrl
+            return out
 
         return system_inputs
 
@@ -101,26 +113,33 @@ class ReducedQuarterCar:
 
     def result(self, tr: Trajectory) -> SimResult:
         """The signals and poses of a raw trajectory (see :meth:`simulate`)."""
-        x, y = tr.x, tr.y
-        sig = {
-            "t": tr.t,
-            "body_heave": x[:, self._state["body.z"]] - self.x_eq[self._state["body.z"]],
-            "wheel_heave": x[:, self._state["wheel.z"]] - self.x_eq[self._state["wheel.z"]],
-        }
-        for name, label, force in (("susp", "susp", "susp_force"), ("tyre", "tyre", "tyre_load")):
-            defl = self._out[f"{name}.defl"]
-            sig[f"{label}_defl"] = y[:, defl] - self.y_eq[defl]
-            sig[force] = y[:, self._out[f"{name}.force"]].copy()
-        signals = {n: sig[n] for n in names_of(SIGNALS)}
+        signals = {TIME.name: tr.t, **self.signals_of(tr.x, tr.y)}
         stats = RunStats(tr.wall_time_s, tr.steps, tr.rhs_calls, "rk4", tr.dt)
-        return SimResult("reduced", tr.t, signals, stats, self._poses(sig))
+        return SimResult("reduced", tr.t, signals, stats, self.poses_of(signals))
 
-    def _poses(self, sig: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-        poses = {}
+    def signals_of(self, x: np.ndarray, y: np.ndarray) -> dict[str, np.ndarray]:
+        """Every signal of ``SIGNALS`` but time from states ``x`` and outputs ``y`` (one sample or one a row)."""
+        sig = self.heaves(x)
+        for name, force in (("susp", "susp_force"), ("tyre", "tyre_load")):
+            defl = self._out[f"{name}.defl"]
+            sig[f"{name}_defl"] = y[..., defl] - self.y_eq[defl]
+            sig[force] = np.array(y[..., self._out[f"{name}.force"]])
+        return {n: sig[n] for n in names_of(SIGNALS) if n != TIME.name}
+
+    def heaves(self, x: np.ndarray) -> dict[str, np.ndarray]:
+        """``body_heave`` and ``wheel_heave`` (m, up +, from equilibrium) of states ``x`` (one sample or rows)."""
+        return {f"{b}_heave": x[..., self._state[f"{b}.z"]] - self.x_eq[self._state[f"{b}.z"]] for b in self.params.pos0}
+
+    def poses_of(self, signals: dict[str, np.ndarray], out: dict[str, np.ndarray] | None = None) -> dict:
+        """World poses [x y z qw qx qy qz] of the bodies (one a row, or (7,) for one sample) from their heaves in
+        ``signals``: the qpos0 place displaced by the heave; ``out``: arrays to fill in place."""
+        poses = out if out is not None else {}
         for name, pos0 in self.params.pos0.items():
-            pose = np.zeros((len(sig["t"]), 7))
-            pose[:, :3] = pos0
-            pose[:, 2] += sig[f"{name}_heave"]
-            pose[:, 3] = 1.0
-            poses[name] = pose
+            heave = signals[f"{name}_heave"]
+            pose = poses.get(name)
+            if pose is None:
+                pose = poses[name] = np.zeros((*np.shape(heave), 7))
+                pose[..., :3] = pos0
+                pose[..., 3] = 1.0
+            pose[..., 2] = pos0[2] + heave
         return poses

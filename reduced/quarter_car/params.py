@@ -10,12 +10,14 @@ import mujoco
 from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import ModelFileError
 from bondbench.mjcf.files import compile_file
+from bondbench.mjcf.quarter_car.contract import Actuator, suspension_actuator
 
 
 @dataclass(frozen=True)
 class QuarterCarParams:
     """Sprung and unsprung masses (kg), suspension and tyre stiffness (N/m) and damping (N s/m), gravity
-    (m/s^2, positive), and the two bodies' centres of mass at qpos0 (m, world) for the 3D view."""
+    (m/s^2, positive), the two bodies' centres of mass at qpos0 (m, world) for the 3D view, and the active
+    suspension force (None: a scene without one, a passive car)."""
 
     path: Path
     sprung_mass: float
@@ -26,6 +28,7 @@ class QuarterCarParams:
     tyre_damping: float
     gravity: float
     pos0: dict[str, tuple[float, float, float]]
+    actuator: Actuator | None
 
     @classmethod
     def from_mjcf(cls, path: str | Path | None = None) -> QuarterCarParams:
@@ -53,4 +56,6 @@ class QuarterCarParams:
             tyre_damping=float(model.tendon_damping[tyre.id]),
             gravity=float(-model.opt.gravity[2]),
             pos0={b: tuple(float(v) for v in data.body(b).xpos) for b in ("body", "wheel")},
+            actuator=suspension_actuator(model, path),
         )
+
