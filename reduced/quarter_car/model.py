@@ -128,7 +128,8 @@ class ReducedQuarterCar:
 
     def heaves(self, x: np.ndarray) -> dict[str, np.ndarray]:
         """``body_heave`` and ``wheel_heave`` (m, up +, from equilibrium) of states ``x`` (one sample or rows)."""
-        return {f"{b}_heave": x[..., self._state[f"{b}.z"]] - self.x_eq[self._state[f"{b}.z"]] for b in self.params.pos0}
+        state = self._state
+        return {f"{b}_heave": x[..., state[f"{b}.z"]] - self.x_eq[state[f"{b}.z"]] for b in self.params.pos0}
 
     def poses_of(self, signals: dict[str, np.ndarray], out: dict[str, np.ndarray] | None = None) -> dict:
         """World poses [x y z qw qx qy qz] of the bodies (one a row, or (7,) for one sample) from their heaves in

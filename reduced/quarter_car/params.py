@@ -58,4 +58,3 @@ class QuarterCarParams:
             pos0={b: tuple(float(v) for v in data.body(b).xpos) for b in ("body", "wheel")},
             actuator=suspension_actuator(model, path),
         )
-
