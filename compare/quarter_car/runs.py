@@ -12,14 +12,17 @@ import numpy as np
 
 from bondbench.fullbody import rollout
 from bondbench.fullbody.quarter_car import FullQuarterCar
+from bondbench.fullbody.quarter_car.stepper import FullQuarterCarStepper
 from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import BondbenchError
 from bondbench.mjcf.files import XmlIndex
 from bondbench.mjcf.names import Inputs
+from bondbench.mjcf.quarter_car.contract import Actuator
 from bondbench.mjcf.results import SimResult
 from bondbench.reduced.bondgraph.batch import VariantSystem, simulate_batch
 from bondbench.reduced.quarter_car import QuarterCarParams, ReducedQuarterCar
 from bondbench.reduced.quarter_car.model import DT as REDUCED_DT
+from bondbench.reduced.quarter_car.stepper import QuarterCarStepper
 
 from ..arguments import add_run_window, one_off
 from ..arguments import positive as _positive
@@ -60,6 +63,35 @@ def simulate(
     step = {"dt": setting.reduced_step} if model == "reduced" and setting and setting.reduced_step else {}
     result = sim.simulate(inputs(scenario, mjcf), scenario.duration, sample_rate=scenario.sample_rate, **step)
     return result, sim.counts()
+
+
+def stepper(
+    scenario: Scenario, model: str, mjcf: Path | None = None, setting: Setting | None = None,
+    period: float | None = None,
+) -> QuarterCarStepper | FullQuarterCarStepper:  # fmt: skip
+    """One quarter-car model stepped over ``scenario``'s road (interface A, see :func:`road_stepper`)."""
+    return road_stepper(inputs(scenario, mjcf), model, mjcf, setting, period)
+
+
+def road_stepper(
+    road: Inputs, model: str, mjcf: Path | None = None, setting: Setting | None = None, period: float | None = None
+) -> QuarterCarStepper | FullQuarterCarStepper:
+    """One quarter-car model stepped over ``road(t)`` (``road``, m; ``road_rate``, m/s) from static equilibrium,
+    ``period`` s a step (None: the MJCF's control period ``1 / ctrl_rate_hz``); ``setting`` as in :func:`simulate`.
+    """
+    if model == "reduced":
+        car = reduced_model(mjcf)
+        step = {"dt": setting.reduced_step} if setting and setting.reduced_step else {}
+        return QuarterCarStepper(car, road, period or _control_period(car.params.actuator, mjcf), **step)
+    full = full_model(setting, mjcf)
+    return FullQuarterCarStepper(full, road, period or _control_period(full.layout.actuator, mjcf))
+
+
+def _control_period(actuator: Actuator | None, mjcf: Path | None) -> float:
+    if actuator is None:
+        raise BondbenchError(f"{model_path('quarter_car', 'scene.xml') if mjcf is None else mjcf}: no actuator, "
+                             "so no control period: give the step period")  # fmt: skip
+    return actuator.period
 
 
 def sweep_scene(scenario: Scenario) -> Path:

@@ -7,6 +7,11 @@
        RK4's stability limit; `bondbench bench --machine quarter_car` lists the other settings. -->
   <option timestep="0.0005" integrator="RK4" gravity="0 0 -9.81"/>
 
+  <custom>
+    <!-- the active suspension's control rate: one action per 1 ms (2 timesteps), the scenarios' sample rate -->
+    <numeric name="ctrl_rate_hz" data="1000"/>
+  </custom>
+
   <default>
     <default class="quarter_car">
       <joint type="slide" axis="0 0 1" damping="0" armature="0" limited="false"/>
