@@ -7,7 +7,7 @@ SIGNALS: tuple[Signal, ...] = (
     Signal("body_heave", "m", "sprung mass vertical displacement from equilibrium, up +"),
     Signal("wheel_heave", "m", "unsprung (wheel) mass vertical displacement from equilibrium, up +"),
     Signal("susp_defl", "m", "suspension deflection from equilibrium, compression +"),
-    Signal("susp_force", "N", "total suspension force (spring + damper), compression +"),
+    Signal("susp_force", "N", "total suspension force (spring + damper + active), compression +"),
     Signal("tyre_defl", "m", "tyre deflection from equilibrium, compression +"),
     Signal("tyre_load", "N", "total vertical tyre load on the road (spring + damper; linear: no lift-off)"),
 )
