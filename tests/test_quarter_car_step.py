@@ -150,3 +150,23 @@ def test_a_second_actuator_breaks_the_contract(tmp_path):
     for load in (ReducedQuarterCar.from_mjcf, FullQuarterCar.from_mjcf):
         with pytest.raises(ModelFileError, match="allows one, a motor on tendon 'susp'"):
             load(tmp_path / "scene.xml")
+
+
+def test_skyhook_damping_earns_more_comfort_than_the_passive_car():
+    """The reward rewards comfort: a skyhook force -c v_body (v from the heave's difference per period) lowers
+    the sprung mass's acceleration on the class C road, so its mean reward beats ctrl 0 (measured at c = 3 kN s/m:
+    0.434 against 0.406 over these 3 s, 0.384 against 0.345 over the 10 s episode)."""
+    env = suite.load("quarter_car", "active_suspension", "reduced")
+
+    def mean_reward(c: float) -> float:
+        step = env.reset()
+        before, action, rewards = step.observation["body_heave"], np.zeros(1), []
+        for _ in range(3000):
+            step = env.step(action)
+            rewards.append(step.reward)
+            heave = step.observation["body_heave"]
+            action, before = np.array([-c * (heave - before) / env.task.period]), heave
+        return float(np.mean(rewards))
+
+    passive, skyhook = mean_reward(0.0), mean_reward(3000.0)
+    assert skyhook > passive + 0.01, (skyhook, passive)
