@@ -18,7 +18,15 @@ import mujoco
 import numpy as np
 
 from bondbench.fullbody import rollout
-from bondbench.fullbody.engine import apply_setting, compile_spec, integrator_name, load_spec, step
+from bondbench.fullbody.engine import (
+    apply_setting,
+    begin_step,
+    check,
+    compile_spec,
+    finish_step,
+    integrator_name,
+    load_spec,
+)
 from bondbench.fullbody.statics import static_equilibrium
 from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import BondbenchError, ModelFileError
@@ -195,27 +203,35 @@ class FullQuarterCar:
         parts: list[SimResult] = []
         ends = {stop - 1: start for start, stop in stream_parts(n_out + 1, sample_rate)} if sink else {}
         spent = 0.0
+        road_q, road_d, mj_step = lay.road_qpos, lay.road_dof, mujoco.mj_step
         start = time.perf_counter()
         for n in range(n_steps + 1):
-            qpos[lay.road_qpos] = q_road[n]
-            qvel[lay.road_dof] = v_road[n]
-            if n % every == 0:
+            qpos[road_q] = q_road[n]
+            qvel[road_d] = v_road[n]
+            if n < n_steps:
+                qfrc[road_d] = f_road[n]
+            if n % every:
+                mj_step(model, data)  # MuJoCo's warnings are counted: checked at the next sample
+                continue
+            # a sample: the step's own forward gives its tendons (no second forward at the same state)
+            if n < n_steps:
+                begin_step(model, data)
+            else:
                 mujoco.mj_forward(model, data)
-                r = n // every
-                time_rec[r] = data.time
-                rec[r, 0], rec[r, 1] = qpos[i_body], qpos[i_wheel]
-                rec[r, 2:] = np.concatenate([data.ten_length, data.ten_velocity])
-                if r in ends:
-                    paused = time.perf_counter()
-                    first = ends[r]
-                    parts.append(self._result(rec[first : r + 1], time_rec[first : r + 1], paused - start - spent,
-                                              n_steps, duration, sample_rate, first))  # fmt: skip
-                    sink(parts[-1])
-                    spent += time.perf_counter() - paused
-            if n == n_steps:
-                break
-            qfrc[lay.road_dof] = f_road[n]
-            step(model, data, 1, name)
+            r = n // every
+            time_rec[r] = data.time
+            rec[r, 0], rec[r, 1] = qpos[i_body], qpos[i_wheel]
+            rec[r, 2:] = np.concatenate([data.ten_length, data.ten_velocity])
+            if r in ends:
+                paused = time.perf_counter()
+                first = ends[r]
+                parts.append(self._result(rec[first : r + 1], time_rec[first : r + 1], paused - start - spent,
+                                          n_steps, duration, sample_rate, first))  # fmt: skip
+                sink(parts[-1])
+                spent += time.perf_counter() - paused
+            if n < n_steps:
+                finish_step(model, data)
+            check(model, data, name)  # every warning since the previous sample
         wall = time.perf_counter() - start - spent
         if sink is not None:
             return SimResult.joined(parts, self._stats(wall, n_steps))

@@ -265,6 +265,7 @@ class FullTruck:
         sample_rate: float = 1000.0,
         bump: dict | None = None,
         sink: Sink | None = None,
+        poses: bool = True,
     ) -> SimResult:
         """Run one scenario from static equilibrium; signals sampled at ``t = k / sample_rate``, k = 0..N.
 
@@ -278,7 +279,7 @@ class FullTruck:
         sampled), the rear ones A/V later.
         sink: called with consecutive parts of the result as the run goes (``mjcf.timing.stream_parts``: each
         under ``STREAM_SECONDS`` of samples; their stats the run's, with the wall time so far); the result is
-        their join.
+        their join. poses: False leaves ``SimResult.poses`` empty (they are for the 3D view; a timed run skips them).
 
         Returns
         -------
@@ -308,8 +309,9 @@ class FullTruck:
 
         def emit(start: int, stop: int, wall: float) -> None:
             rows = record.rows(start, stop)
-            part = SimResult("fullbody", t_out[start:stop], self._signals(scene, rows, {w: v[start:stop] for w, v in
-                             roads.items()}), _stats(model, plan, wall), self._poses(scene, rows))  # fmt: skip
+            signals = self._signals(scene, rows, {w: v[start:stop] for w, v in roads.items()})
+            part = SimResult("fullbody", t_out[start:stop], signals, _stats(model, plan, wall),
+                             self._poses(scene, rows) if poses else {})  # fmt: skip
             parts.append(part)
             sink(part)
 
@@ -319,7 +321,7 @@ class FullTruck:
         if sink is not None:
             return SimResult.joined(parts, stats)
         signals = self._signals(scene, record, roads)
-        return SimResult("fullbody", t_out, signals, stats, self._poses(scene, record))
+        return SimResult("fullbody", t_out, signals, stats, self._poses(scene, record) if poses else {})
 
     def _run(self, scene: _Scene, plan: _Plan, drive: _RoadDrive, ctrl: RearControl, record: _Record,
              emit: Callable[[int, int, float], None] | None = None) -> float:  # fmt: skip
@@ -342,46 +344,49 @@ class FullTruck:
             plan.out_every,
             plan.ctrl_every,
         )
+        road_q, road_d = _span(layout.road_qpos), _span(layout.road_dof)
+        loops = [(layout.actuator[w], layout.susp[w], susp_eq[w], w) for w in ctrl.loops]
+        force, mj_step, mj_step1, mj_step2 = ctrl.force, mujoco.mj_step, mujoco.mj_step1, mujoco.mj_step2
         start = time.perf_counter()
         qpos, qvel, qfrc, ten_length, ctrl_in = data.qpos, data.qvel, data.qfrc_applied, data.ten_length, data.ctrl
         for k in range(n_chunks + 1):
-            qpos[layout.road_qpos] = drive.q[k]
-            qvel[layout.road_dof] = drive.v[k]
+            qpos[road_q] = drive.q[k]
+            qvel[road_d] = drive.v[k]
             if k < n_chunks:
-                qfrc[layout.road_dof] = drive.f[k]
+                qfrc[road_d] = drive.f[k]
             j = k - n_pre
             sample = j >= 0 and j % out_every == 0
             act = j >= 0 and ctrl_every and j % ctrl_every == 0
             if not (sample or act):
-                step(model, data, chunk, name)
+                mj_step(model, data, chunk)  # MuJoCo's warnings are counted: checked at the next sample
                 continue
             # Split stepping computes positions/velocities once for both the controller and the step;
             # RK4 (and the last sample) need a separate mj_forward.
             split = k < n_chunks and not rk4
             if split:
-                mujoco.mj_step1(model, data)
+                mj_step1(model, data)
             else:
                 mujoco.mj_forward(model, data)
             if act:
-                for w in ctrl.loops:
-                    ctrl_in[layout.actuator[w]] = ctrl.force(w, susp_eq[w] - ten_length[layout.susp[w]])
+                for actuator, tendon, eq, w in loops:
+                    ctrl_in[actuator] = force(w, eq - ten_length[tendon])
             if sample:
                 record.take(data, j // out_every)
             if split:
-                mujoco.mj_step2(model, data)
+                mj_step2(model, data)
                 if sample:  # mj_step2 computed the sample's acceleration and constraint forces
                     record.constraint[j // out_every] = data.qfrc_constraint
                     record.qacc[j // out_every] = data.qacc
                 if chunk > 1:
-                    step(model, data, chunk - 1, name)  # its warning check covers mj_step2's too
-                else:
-                    check(model, data, name)
+                    mj_step(model, data, chunk - 1)
             elif k < n_chunks:
-                step(model, data, chunk, name)
-            if emit is not None and sample and j // out_every in ends:
-                paused = time.perf_counter()
-                emit(ends[j // out_every], j // out_every + 1, paused - start - spent)
-                spent += time.perf_counter() - paused
+                mj_step(model, data, chunk)
+            if sample:
+                check(model, data, name)  # every warning since the previous sample
+                if emit is not None and j // out_every in ends:
+                    paused = time.perf_counter()
+                    emit(ends[j // out_every], j // out_every + 1, paused - start - spent)
+                    spent += time.perf_counter() - paused
         return time.perf_counter() - start - spent
 
     def stepper(self, inputs: Inputs, period: float, control: str = "passive") -> FullTruckStepper:
@@ -429,7 +434,10 @@ class FullTruck:
         points = {name: np.empty((len(rec.time), 3)) for name in layout.point}
         for i in range(len(rec.time)):
             data.qpos[:], data.qvel[:] = rec.qpos[i], rec.qvel[i]
-            mujoco.mj_forward(model, data)
+            # what the site acceleration reads: positions, com frames and velocities (not the whole forward)
+            mujoco.mj_kinematics(model, data)
+            mujoco.mj_comPos(model, data)
+            mujoco.mj_comVel(model, data)
             data.qacc[:] = rec.qacc[i]
             mujoco.mj_rnePostConstraint(model, data)
             for name, site in layout.point.items():
@@ -553,6 +561,13 @@ class _Record:
         self.velocity[i] = data.ten_velocity
         self.ctrl[i] = data.ctrl
         self.constraint[i] = data.qfrc_constraint
+
+
+def _span(index: np.ndarray) -> slice | np.ndarray:
+    """``index`` as a slice where it is contiguous (a cheaper assignment per chunk)."""
+    if len(index) and np.array_equal(index, np.arange(index[0], index[0] + len(index))):
+        return slice(int(index[0]), int(index[0]) + len(index))
+    return index
 
 
 def _stats(model: mujoco.MjModel, plan: _Plan, wall: float) -> RunStats:
