@@ -57,10 +57,11 @@ class Machine:
 
     ``parse_options(reader, table, after)`` turns the machine's keys of a ``[[scenario]]`` table into its typed
     options object (``option_keys`` lists the keys it accepts); ``simulate(scenario, model, mjcf, setting,
-    sink=None)`` runs one model (``"reduced"`` or ``"fullbody"``) and returns its result and size figures,
+    sink=None, poses=True)`` runs one model (``"reduced"`` or ``"fullbody"``) and returns its result and size figures,
     handing ``sink(part)`` the result's consecutive parts as the model computes them (a full model: at most
     ``mjcf.timing.STREAM_SECONDS`` of samples each, as it goes; a reduced one: the whole result once; their
-    join is the returned result; timed calls pass none); ``inputs`` is
+    join is the returned result; timed calls pass none) and, unless ``poses`` is False, the bodies' poses for the
+    3D view; ``inputs`` is
     the vectorised input function both models receive. ``mjcf`` is a user's MJCF file replacing the built-in
     one (only for machines with a ``check``: the contract every such file must pass). ``variants`` names the
     reduced model's variants (a fidelity ladder, ``--reduced NAME``; empty: one reduced model), the first being
@@ -75,7 +76,7 @@ class Machine:
     parse_options: Callable[[TableReader, dict, int], Any]
     default_sample_rate: float  # Hz: divides the full model's timestep(s)
     inputs: Callable[[Scenario, Path | None], Inputs]
-    simulate: Callable[..., tuple[SimResult, Counts]]  # (scenario, model, mjcf, setting, sink=None)
+    simulate: Callable[..., tuple[SimResult, Counts]]  # (scenario, model, mjcf, setting, sink=None, poses=True)
     model_file: Callable[[Path | None], Path]  # the machine's MJCF (bodies drawn in the 3D view)
     mjcf_files: Callable[[Path | None], list[Path]]  # every file the models read (hashed into the log)
     bench: Bench

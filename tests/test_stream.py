@@ -63,3 +63,23 @@ def test_stream_parts_cover_every_sample_once():
     assert stream_parts(1501, 500.0) == [(0, 500), (500, 1000), (1000, 1500), (1500, 1501)]
     assert stream_parts(3, 0.5) == [(0, 1), (1, 2), (2, 3)]  # a sample period longer than a part: one each
     assert stream_parts(1, 100.0) == [(0, 1)]
+
+
+@pytest.mark.parametrize(
+    ("name", "model"),
+    [
+        (n, m)
+        for n in ("truck_rig_60kmh_pid", "loader_raise_unload", "quarter_car_bump_30kmh")
+        for m in ("fullbody", "reduced")
+    ],  # fmt: skip
+)
+def test_a_run_without_poses_has_the_same_signals(name, model):
+    scenario = builtin()[name]
+    if scenario.machine == "loader":
+        scenario = replace(scenario, duration=3.0)
+    machine = get(scenario.machine)
+    with_poses, _ = machine.simulate(scenario, model, None, None)
+    parts: list[SimResult] = []
+    bare, _ = machine.simulate(scenario, model, None, None, sink=parts.append, poses=False)
+    assert with_poses.poses and not bare.poses and not any(p.poses for p in parts)
+    assert all(np.array_equal(with_poses.signals[k], bare.signals[k]) for k in with_poses.signals)

@@ -66,12 +66,17 @@ def inputs(scenario: Scenario, mjcf: Path | None = None) -> Inputs:
 
 
 def simulate(
-    scenario: Scenario, model: str, mjcf: Path | None = None, setting: Setting | None = None, sink: Sink | None = None
+    scenario: Scenario,
+    model: str,
+    mjcf: Path | None = None,
+    setting: Setting | None = None,
+    sink: Sink | None = None,
+    poses: bool = True,
 ) -> tuple[SimResult, Counts]:
     """One loader model on ``scenario`` (on the user's MJCF ``mjcf`` if given); ``setting`` may change the full
     model's timestep (its integrator is the MJCF's: the loader needs the discrete one) and picks the reduced
     variant (``setting.reduced``, a name of VARIANTS; None: the default); ``sink`` takes the result's parts as
-    the model computes them."""
+    the model computes them; ``poses`` False: a result without poses (nothing to draw; timed runs)."""
     if mjcf is not None:
         require_contract(Path(mjcf))
     bump_set = bumps(scenario, mjcf)
@@ -79,7 +84,9 @@ def simulate(
         loader = reduced_loader(mjcf, bump_set, setting.reduced if setting else None)
     else:
         loader = full_loader(mjcf, bump_set, setting.timestep if setting else None)
-    result = loader.simulate(inputs(scenario), scenario.duration, sample_rate=scenario.sample_rate, sink=sink)
+    result = loader.simulate(
+        inputs(scenario), scenario.duration, sample_rate=scenario.sample_rate, sink=sink, poses=poses
+    )
     return result, loader.counts()
 
 

@@ -52,10 +52,16 @@ def inputs(scenario: Scenario, mjcf: Path | None = None) -> Inputs:
 
 
 def simulate(
-    scenario: Scenario, model: str, mjcf: Path | None = None, setting: Setting | None = None, sink: Sink | None = None
+    scenario: Scenario,
+    model: str,
+    mjcf: Path | None = None,
+    setting: Setting | None = None,
+    sink: Sink | None = None,
+    poses: bool = True,
 ) -> tuple[SimResult, Counts]:
     """One quarter-car model on ``scenario``; ``setting`` overrides the full model's integrator and timestep;
-    ``sink`` takes the result's parts as the model computes them.
+    ``sink`` takes the result's parts as the model computes them; ``poses`` False: a result without poses
+    (nothing to draw; timed runs).
 
     ``mjcf`` is only ever an edited copy of the built-in scene (a sweep's variant): the command line offers
     ``--mjcf`` only for machines with a contract check.
@@ -63,7 +69,7 @@ def simulate(
     sim = reduced_model(mjcf) if model == "reduced" else full_model(setting, mjcf)
     step = {"dt": setting.reduced_step} if model == "reduced" and setting and setting.reduced_step else {}
     result = sim.simulate(inputs(scenario, mjcf), scenario.duration, sample_rate=scenario.sample_rate, sink=sink,
-                          **step)  # fmt: skip
+                          poses=poses, **step)  # fmt: skip
     return result, sim.counts()
 
 

@@ -80,10 +80,16 @@ def inputs(scenario: Scenario, mjcf: Path | None = None) -> Inputs:
 
 
 def simulate(
-    scenario: Scenario, model: str, mjcf: Path | None = None, setting: Setting | None = None, sink: Sink | None = None
+    scenario: Scenario,
+    model: str,
+    mjcf: Path | None = None,
+    setting: Setting | None = None,
+    sink: Sink | None = None,
+    poses: bool = True,
 ) -> tuple[SimResult, Counts]:
     """One truck model on ``scenario`` (on a sweep's edited scene ``mjcf`` if given); ``setting`` overrides the
-    full model's integrator and timestep; ``sink`` takes the result's parts as the model computes them."""
+    full model's integrator and timestep; ``sink`` takes the result's parts as the model computes them;
+    ``poses`` False: a result without poses (nothing to draw; timed runs)."""
     o = scenario.options
     if model == "reduced":
         truck = reduced_truck(mjcf)
@@ -94,6 +100,7 @@ def simulate(
             control=o.control,
             sample_rate=scenario.sample_rate,
             sink=sink,
+            poses=poses,
             **step,
         )
         return result, truck.counts()
@@ -106,6 +113,7 @@ def simulate(
         sample_rate=scenario.sample_rate,
         bump=bump,
         sink=sink,
+        poses=poses,
     )
     return result, full.counts()
 

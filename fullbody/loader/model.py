@@ -10,7 +10,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from bondbench.fullbody.engine import step
+from bondbench.fullbody.engine import check, step
 from bondbench.fullbody.loader.build import TYRE_AXES, build_model, tyre_geom, tyre_joint
 from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import BondbenchError, ModelFileError
@@ -52,7 +52,9 @@ class FullLoader:
         self.op = Operator.from_model(model, origin)
         m = model
         self._wheel_sites = [m.site(f"wheel_{w}").id for w in WHEELS]
-        self._tyre_geoms = {m.geom(tyre_geom(w)).id: i for i, w in enumerate(WHEELS)}
+        self._geom_wheel = np.full(m.ngeom, -1)  # geom id -> index of its wheel in WHEELS (-1: no tyre)
+        for i, w in enumerate(WHEELS):
+            self._geom_wheel[m.geom(tyre_geom(w)).id] = i
         self._act = {name: m.actuator(name).id for name in ("steer", "drive_front", "drive_rear", "lift", "tilt")}
         self._hold = m.equality("payload_hold").id
         self._body = {name: m.body(name).id for name in POSE_BODIES}
@@ -128,17 +130,26 @@ class FullLoader:
         return d
 
     def _tyre_loads(self, d: mujoco.MjData) -> np.ndarray:
-        """Vertical (world z) contact force on each tyre (N)."""
+        """Vertical (world z) contact force on each tyre (N): every contact of a tyre, in MuJoCo's order."""
         loads = np.zeros(len(WHEELS))
-        f = np.zeros(6)
-        for i in range(d.ncon):
-            c = d.contact[i]
-            wheel = self._tyre_geoms.get(c.geom[0], self._tyre_geoms.get(c.geom[1]))
-            if wheel is None:
-                continue
-            mujoco.mj_contactForce(self.model, d, i, f)
-            fz = c.frame.reshape(3, 3).T[2] @ f[:3]  # force on geom2 along world z
-            loads[wheel] += fz if c.geom[1] in self._tyre_geoms else -fz
+        if not d.ncon:
+            return loads
+        con = d.contact
+        first, second = self._geom_wheel[con.geom[:, 0]], self._geom_wheel[con.geom[:, 1]]
+        wheel = np.where(first >= 0, first, second)
+        mine = np.flatnonzero(wheel >= 0)
+        force = np.zeros((len(mine), 6))  # in the contact frame, as mj_contactForce gives it
+        if self.model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL:
+            for row, i in enumerate(mine):
+                mujoco.mj_contactForce(self.model, d, int(i), force[row])
+        else:  # elliptic cones: the constraint forces themselves, dim of them
+            adr, dim = con.efc_address[mine], con.dim[mine]
+            for k in range(3):
+                use = (adr >= 0) & (dim > k)
+                force[use, k] = d.efc_force[adr[use] + k]
+        axes = con.frame[mine].reshape(-1, 3, 3)  # rows: the contact's normal and tangents (world)
+        fz = np.vecdot(axes[:, :, 2], force[:, :3])  # force on geom2 along world z
+        np.add.at(loads, wheel[mine], np.where(second[mine] >= 0, fz, -fz))
         return loads
 
     # ------------------------------------------------------------------ public API
@@ -187,14 +198,16 @@ class FullLoader:
         sample_rate: float = 100.0,
         observer: Observer | None = None,
         sink: Sink | None = None,
+        poses: bool = True,
     ) -> SimResult:
         """Run from the settled state for ``duration`` s under ``inputs`` (names of ``INPUTS``).
 
         Samples at ``sample_rate`` Hz, which must divide the physics rate; ``observer(model, data)``, if given,
         is called at every sample (for diagnostics beyond the signals); ``sink``, if given, with consecutive parts
         of the result as the run goes (``mjcf.timing.stream_parts``; their stats the run's, with the wall time
-        so far), the result being their join. Raises :class:`~bondbench.mjcf.errors.BondbenchError` on bad inputs and
-        ``PhysicsError`` if MuJoCo diverges.
+        so far), the result being their join; ``poses`` False leaves ``SimResult.poses`` empty (they are for the
+        3D view). Raises :class:`~bondbench.mjcf.errors.BondbenchError` on bad inputs and ``PhysicsError`` if
+        MuJoCo diverges.
         """
         m = self.model
         dt = m.opt.timestep
@@ -210,7 +223,7 @@ class FullLoader:
         ctrl = self._controls(cmd, u["speed"], float(s.hub_height.mean()))
         release = nsteps if cmd.held.all() else int(np.argmin(cmd.held))  # the first step released
         n_out = nsteps // per_sample + 1
-        rec = _Recorder(self, n_out)
+        rec = _Recorder(self, n_out, poses)
         parts: list[SimResult] = []
         ends = {stop: start for start, stop in stream_parts(n_out, sample_rate)} if sink else {}
         spent = 0.0
@@ -224,17 +237,20 @@ class FullLoader:
                 sink(parts[-1])
                 spent += time.perf_counter() - paused
 
+        d_ctrl, mj_step = d.ctrl, mujoco.mj_step
         wall = time.perf_counter()
         sample()
         for k in range(nsteps):
             if k == release:
                 d.eq_active[self._hold] = 0
-            d.ctrl[:] = ctrl[k]
-            step(m, d, 1, self.origin)
+            d_ctrl[:] = ctrl[k]
+            mj_step(m, d)  # MuJoCo's warnings are counted: checked at the next sample
             if (k + 1) % per_sample == 0:
+                check(m, d, self.origin)
                 sample()
                 if observer is not None:
                     observer(m, d)
+        check(m, d, self.origin)
         stats = self._stats(time.perf_counter() - wall - spent, nsteps)
         return SimResult.joined(parts, stats) if sink else rec.result(stats)
 
@@ -274,7 +290,7 @@ class _Recorder:
     SITES = ("axle_pivot", "boom_pivot", "bucket_pin", "bucket_lip", "payload", "lift_cyl_base", "boom_lift_pin")
     SITES += ("tilt_cyl_base", "crank_tilt_pin")
 
-    def __init__(self, loader: FullLoader, n: int) -> None:
+    def __init__(self, loader: FullLoader, n: int, poses: bool = True) -> None:
         self.loader = loader
         self.sites = [loader._site[name] for name in self.SITES] + loader._wheel_sites
         self.bodies = list(loader._body.values())
@@ -285,7 +301,8 @@ class _Recorder:
         self.com_z = np.zeros(n)
         self.rot = np.zeros((n, 2, 3, 3))  # rear frame, front frame
         self.front_pos = np.zeros((n, 3))
-        self.pose = np.zeros((n, len(self.bodies), 7))
+        self.pose = np.zeros((n if poses else 0, len(self.bodies), 7))
+        self.poses = poses
         self.loads = np.zeros((n, len(WHEELS)))
         self.yaw = np.zeros(n)  # rad, from the settled heading (wrapped)
         self.qadr = [loader._qadr["artic"], loader._qadr["axle_roll"]]
@@ -300,8 +317,9 @@ class _Recorder:
         self.rot[i, 0] = d.xmat[self.rf].reshape(3, 3)
         self.rot[i, 1] = d.xmat[self.ff].reshape(3, 3)
         self.front_pos[i] = d.xpos[self.ff]
-        self.pose[i, :, :3] = d.xpos[self.bodies]
-        self.pose[i, :, 3:] = d.xquat[self.bodies]
+        if self.poses:
+            self.pose[i, :, :3] = d.xpos[self.bodies]
+            self.pose[i, :, 3:] = d.xquat[self.bodies]
         self.loads[i] = self.loader._tyre_loads(d)
         self.i += 1
 
@@ -347,5 +365,5 @@ class _Recorder:
         for j, w in enumerate(WHEELS):
             sig[f"tyre_load_{w}"] = self.loads[i0:n, j].copy()
         signals = {name: sig[name] for name in names_of(SIGNALS)}
-        poses = {name: self.pose[i0:n, j].copy() for j, name in enumerate(ld._body)}
+        poses = {name: self.pose[i0:n, j].copy() for j, name in enumerate(ld._body)} if self.poses else {}
         return SimResult(model="fullbody", t=signals["t"], signals=signals, stats=stats, poses=poses)

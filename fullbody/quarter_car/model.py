@@ -161,7 +161,8 @@ class FullQuarterCar:
         cont = np.block([[np.zeros((n, n)), np.eye(n)], [stiff, damp]])
         return np.sort_complex(np.linalg.eigvals(cont))
 
-    def simulate(self, inputs, duration: float, sample_rate: float = 1000.0, sink: Sink | None = None) -> SimResult:
+    def simulate(self, inputs, duration: float, sample_rate: float = 1000.0, sink: Sink | None = None,
+                 poses: bool = True) -> SimResult:  # fmt: skip
         """Run from static equilibrium; signals sampled at ``t = k / sample_rate``, k = 0..N.
 
         Parameters
@@ -169,7 +170,8 @@ class FullQuarterCar:
         inputs: ``inputs(t)`` gives ``road`` (m) and ``road_rate`` (m/s), vectorised over ``t`` (s);
         duration (s); sample_rate (Hz): its period must be a whole number of timesteps; sink: called with
         consecutive parts of the result as the run goes (``mjcf.timing.stream_parts``; their stats the run's,
-        with the wall time so far), the result being their join.
+        with the wall time so far), the result being their join; poses: False leaves ``SimResult.poses``
+        empty (they are for the 3D view).
 
         Returns
         -------
@@ -226,7 +228,7 @@ class FullQuarterCar:
                 paused = time.perf_counter()
                 first = ends[r]
                 parts.append(self._result(rec[first : r + 1], time_rec[first : r + 1], paused - start - spent,
-                                          n_steps, duration, sample_rate, first))  # fmt: skip
+                                          n_steps, duration, sample_rate, first, poses))  # fmt: skip
                 sink(parts[-1])
                 spent += time.perf_counter() - paused
             if n < n_steps:
@@ -235,7 +237,7 @@ class FullQuarterCar:
         wall = time.perf_counter() - start - spent
         if sink is not None:
             return SimResult.joined(parts, self._stats(wall, n_steps))
-        return self._result(rec, time_rec, wall, n_steps, duration, sample_rate)
+        return self._result(rec, time_rec, wall, n_steps, duration, sample_rate, poses=poses)
 
     def _stats(self, wall: float, n_steps: int) -> RunStats:
         model = self.model
@@ -248,16 +250,16 @@ class FullQuarterCar:
         )
 
     def _result(self, rec: np.ndarray, time_rec: np.ndarray, wall: float, n_steps: int, duration: float,
-                sample_rate: float, first: int = 0) -> SimResult:  # fmt: skip
-        """The signals of recorded samples ``first, first + 1, ...``: rows [body qpos, wheel qpos, tendon
-        lengths, tendon velocities]."""
+                sample_rate: float, first: int = 0, poses: bool = True) -> SimResult:  # fmt: skip
+        """The signals (and the poses if ``poses``) of recorded samples ``first, first + 1, ...``: rows [body
+        qpos, wheel qpos, tendon lengths, tendon velocities]."""
         name = self.origin.name
         stats = self._stats(wall, n_steps)
         sig = {"t": np.arange(first, first + len(rec)) / sample_rate, **self.signals_of(rec)}
         if not np.allclose(time_rec, sig["t"], rtol=0.0, atol=1e-9 * max(duration, 1.0)):
             raise BondbenchError(f"{name}: sample times drifted from k/sample_rate")  # a timestep bookkeeping bug
         signals = {n: sig[n] for n in names_of(SIGNALS)}
-        return SimResult("fullbody", sig["t"], signals, stats, self._poses(sig))
+        return SimResult("fullbody", sig["t"], signals, stats, self._poses(sig) if poses else {})
 
     def signals_of(self, rec: np.ndarray, active: float = 0.0) -> dict[str, np.ndarray]:
         """Every signal of ``SIGNALS`` but time from recorded rows [body qpos, wheel qpos, tendon lengths,

@@ -178,16 +178,16 @@ class ReducedLoader:
               h, out)  # fmt: skip
         return dict(zip(LOADS, out, strict=True))
 
-    def simulate(self, inputs: Inputs, duration: float, sample_rate: float = 100.0, sink: Sink | None = None
-                 ) -> SimResult:  # fmt: skip
+    def simulate(self, inputs: Inputs, duration: float, sample_rate: float = 100.0, sink: Sink | None = None,
+                 poses: bool = True) -> SimResult:  # fmt: skip
         """Run from static equilibrium under operator ``inputs(t)`` (names of ``INPUTS``).
 
         Returns every LOADER_SIGNAL at t = k/sample_rate (displacements from equilibrium) and the world poses of
-        ``rear_frame`` and the wheels. ``stats.wall_time_s`` covers the whole call: kinematics, integration and
-        signals. ``sink``, if given, gets the whole result once it is done. A non-finite state raises
-        :class:`~bondbench.mjcf.errors.SimulationError` (time and state).
+        ``rear_frame`` and the wheels (none unless ``poses``). ``stats.wall_time_s`` covers the whole call:
+        kinematics, integration and signals. ``sink``, if given, gets the whole result once it is done. A
+        non-finite state raises :class:`~bondbench.mjcf.errors.SimulationError` (time and state).
         """
-        start = time.perf_counter()
+        start, want_poses = time.perf_counter(), poses
         if not (duration > 0 and sample_rate > 0):
             raise BondbenchError(
                 f"reduced loader: duration and sample_rate must be > 0 (got {duration}, {sample_rate})"
@@ -231,7 +231,7 @@ class ReducedLoader:
             sig[f"tyre_load_{w}"] = tr.y[:, self._out[f"tyre_{w}.force"]].copy()
         hubs = {w: ground[w] - sig[f"tyre_defl_{w}"] for w in WHEELS}  # hub heights from equilibrium (m)
         sig.update(self._chassis_signals(tr.x, artic, shift, hubs))
-        poses = self._poses(tr.x, sig, track, ground, pick, shift, hubs)
+        poses = self._poses(tr.x, sig, track, ground, pick, shift, hubs) if want_poses else {}
         signals = {n: sig[n] for n in names_of(SIGNALS)}
         stats = RunStats(time.perf_counter() - start, tr.steps, tr.rhs_calls, "rk4", dt)
         result = SimResult("reduced", tr.t, signals, stats, poses)

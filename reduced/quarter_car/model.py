@@ -104,23 +104,23 @@ class ReducedQuarterCar:
         return system_inputs
 
     def simulate(self, inputs, duration: float, sample_rate: float = 1000.0, dt: float = DT,
-                 sink: Sink | None = None) -> SimResult:  # fmt: skip
+                 sink: Sink | None = None, poses: bool = True) -> SimResult:  # fmt: skip
         """Run from static equilibrium with ``inputs(t)`` giving ``road`` (m) and ``road_rate`` (m/s).
 
         Returns every signal of ``SIGNALS`` at t = k/sample_rate (displacements from equilibrium, forces
-        total) and the bodies' world poses; stats hold the wall time of the compiled integration only.
-        ``sink``, if given, gets the whole result once it is done.
+        total) and the bodies' world poses (none unless ``poses``); stats hold the wall time of the compiled
+        integration only. ``sink``, if given, gets the whole result once it is done.
         """
-        result = self.result(self.trajectory(inputs, duration, sample_rate, dt))
+        result = self.result(self.trajectory(inputs, duration, sample_rate, dt), poses)
         if sink is not None:
             sink(result)
         return result
 
-    def result(self, tr: Trajectory) -> SimResult:
-        """The signals and poses of a raw trajectory (see :meth:`simulate`)."""
+    def result(self, tr: Trajectory, poses: bool = True) -> SimResult:
+        """The signals and (if ``poses``) poses of a raw trajectory (see :meth:`simulate`)."""
         signals = {TIME.name: tr.t, **self.signals_of(tr.x, tr.y)}
         stats = RunStats(tr.wall_time_s, tr.steps, tr.rhs_calls, "rk4", tr.dt)
-        return SimResult("reduced", tr.t, signals, stats, self.poses_of(signals))
+        return SimResult("reduced", tr.t, signals, stats, self.poses_of(signals) if poses else {})
 
     def signals_of(self, x: np.ndarray, y: np.ndarray) -> dict[str, np.ndarray]:
         """Every signal of ``SIGNALS`` but time from states ``x`` and outputs ``y`` (one sample or one a row)."""

@@ -161,19 +161,21 @@ class ReducedTruck:
         return TruckStepper(self, inputs, period, control, dt)
 
     def simulate(self, inputs, duration: float, control: str = "passive", sample_rate: float = 1000.0,
-                 dt: float = 0.5e-3, sink: Sink | None = None) -> SimResult:  # fmt: skip
+                 dt: float = 0.5e-3, sink: Sink | None = None, poses: bool = True) -> SimResult:  # fmt: skip
         """Run from static equilibrium with road inputs ``inputs(t)`` (INPUTS) and controller ``control``.
 
-        Returns every TRUCK_SIGNAL at t = k/sample_rate and the world poses of the bodies; stats hold the wall
-        time of the compiled integration only. ``sink``, if given, gets the whole result once it is done.
+        Returns every TRUCK_SIGNAL at t = k/sample_rate and the world poses of the bodies (none unless
+        ``poses``); stats hold the wall time of the compiled integration only. ``sink``, if given, gets the
+        whole result once it is done.
         """
-        result = self.result(self.trajectory(inputs, duration, control, sample_rate, dt), dt)
+        result = self.result(self.trajectory(inputs, duration, control, sample_rate, dt), dt, poses)
         if sink is not None:
             sink(result)
         return result
 
-    def result(self, tr: Trajectory, dt: float) -> SimResult:
-        """The signals and poses of a raw trajectory ``tr`` (see :meth:`simulate`); ``dt``: its RK4 step (s)."""
+    def result(self, tr: Trajectory, dt: float, poses: bool = True) -> SimResult:
+        """The signals and (if ``poses``) poses of a raw trajectory ``tr`` (see :meth:`simulate`); ``dt``: its RK4
+        step (s)."""
         sig: dict[str, np.ndarray] = {"t": tr.t}
         for b in BODIES:
             for dof in ("heave", "roll", "pitch"):
@@ -187,7 +189,7 @@ class ReducedTruck:
         sig.update(self.accelerations(tr))
         signals = {n: sig[n] for n in names_of(SIGNALS)}
         stats = RunStats(tr.wall_time_s, tr.steps, tr.rhs_calls, "rk4", dt)
-        return SimResult("reduced", tr.t, signals, stats, self._poses(tr))
+        return SimResult("reduced", tr.t, signals, stats, self._poses(tr) if poses else {})
 
     def accelerations(self, tr: Trajectory) -> dict[str, np.ndarray]:
         """Body accelerations ``<body>_<dof>_acc`` (m/s^2, rad/s^2) from the momentum derivatives at each sample,
