@@ -11,7 +11,7 @@ process, so the ratios are comparable even on a shared, noisy machine.
 from __future__ import annotations
 
 import argparse
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +25,7 @@ from .machine import Machine, Setting
 from .metrics import compare_signal, resample
 from .registry import builtin, get, machines
 from .scenarios import Scenario
-from .timing import CallTiming, first_calls, host, paired_ratio, repeat_calls
+from .timing import CallTiming, Spread, first_calls, host, paired_ratio, repeat_calls
 
 SIZE_KEYS = ("states", "equations", "operations", "dof", "constraint_rows", "contacts")
 REPEAT = 5  # interleaved timed repeats per setting (after one untimed first call)
@@ -76,7 +76,7 @@ def measure(
     variant = machine.variant(reduced)
 
     def call(model: str, setting: Setting | None = None):
-        return lambda: machine.simulate(scenario, model, mjcf, setting)
+        return lambda: machine.simulate(scenario, model, mjcf, setting, poses=False)  # poses: only for the 3D view
 
     calls = {"reduced": call("reduced", Setting(reduced=variant)), "default": call("fullbody")}
     # every other reduced variant is a point of its own (the simplifications' price on the frontier)
@@ -131,13 +131,54 @@ def _reference(machine: Machine, scenario: Scenario, mjcf: Path | None, own_step
     ``own_step`` s)."""
     ref_setting = machine.bench.reference or Setting(None, own_step / 10)
     try:
-        ref = machine.simulate(scenario, "fullbody", mjcf, ref_setting)[0]
-        coarse = machine.simulate(scenario, "fullbody", mjcf, replace(ref_setting, timestep=2 * ref.stats.timestep_s))[
-            0
-        ]
+        ref = machine.simulate(scenario, "fullbody", mjcf, ref_setting, poses=False)[0]
+        coarse_setting = replace(ref_setting, timestep=2 * ref.stats.timestep_s)
+        coarse = machine.simulate(scenario, "fullbody", mjcf, coarse_setting, poses=False)[0]
     except BondbenchError as err:
         raise BenchError(f"bench {machine.name}: the reference {_setting_label(ref_setting)} failed: {err}") from None
     return ref, error_against(scenario, coarse, ref)[0]
+
+
+@dataclass(frozen=True)
+class Overhead:
+    """The full model's driver (its whole ``simulate`` call at the MJCF's settings, no poses) against the bare
+    MuJoCo steps of the same run (``Machine.raw_full``), timed interleaved: ``how`` says what the bare steps are."""
+
+    machine: str
+    how: str
+    driver: CallTiming
+    raw: CallTiming
+
+    @property
+    def whole(self) -> Spread:
+        """Whole call over bare steps, repeat by repeat."""
+        return paired_ratio(self.driver, self.raw)
+
+    @property
+    def loop(self) -> Spread:
+        """The driver's own stepping loop (its RunStats wall time) over bare steps, repeat by repeat."""
+        return Spread.of([a / max(b, 1e-12) for a, b in zip(self.driver.inner_s, self.raw.wall_s, strict=True)])
+
+    def text(self) -> str:
+        return (f"driver overhead ({self.machine}, full model at the MJCF's settings): whole simulate call "
+                f"{self.whole.text('.3g')}x the bare MuJoCo steps ({self.how}), its stepping loop "
+                f"{self.loop.text('.3g')}x (paired over {self.raw.repeats} interleaved repeats)")  # fmt: skip
+
+
+def driver_overhead(machine: Machine, scenario: Scenario, repeat: int = REPEAT, mjcf: Path | None = None
+                    ) -> Overhead | None:  # fmt: skip
+    """Time the full model's driver against its bare MuJoCo steps on ``scenario`` (None: the machine has no
+    ``raw_full``)."""
+    if machine.raw_full is None:
+        return None
+    bare = machine.raw_full(scenario, mjcf)
+    calls = {"driver": lambda: machine.simulate(scenario, "fullbody", mjcf, None, poses=False), "raw": bare}
+    _, first, failed = first_calls(calls)
+    if failed:
+        raise BenchError(f"bench {machine.name}: the full model diverged: {next(iter(failed.values()))}")
+    timed = repeat_calls(calls, repeat, lambda r: r[0].stats.wall_time_s if isinstance(r, tuple) else r)
+    t = {k: CallTiming(first[k], tuple(w), tuple(c), tuple(i)) for k, (w, c, i) in timed.items()}
+    return Overhead(machine.name, getattr(bare, "how", "bare steps"), t["driver"], t["raw"])
 
 
 def print_frontier(f: Frontier) -> None:
@@ -232,12 +273,15 @@ def run(args: argparse.Namespace) -> int:
         variant = variant if variant in machine.variants else None
         f = measure(machine, scenario, args.repeat, args.mjcf, tuple(args.setting) if args.setting else None, variant)
         frontiers.append(f)
+        overhead = driver_overhead(machine, scenario, args.repeat, args.mjcf)
         if i:
             print()
         if args.markdown:
             print(markdown(f))
         else:
             print_frontier(f)
+        if overhead is not None:
+            print(f"\n{overhead.text()}")
     if args.csv is not None:
         print(f"\nwrote {write_csv(frontiers, args.csv)}")
     if args.plot is not None:

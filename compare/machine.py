@@ -98,6 +98,9 @@ class Machine:
     scenario_files: tuple[Path, ...] = field(default_factory=tuple)  # built-in scenario TOML files
     comfort: ComfortSpec | None = None  # ride-comfort measuring points (ISO 2631-1), checks and table labels
     variants: tuple[str, ...] = ()  # the reduced model's variants, the default first (empty: one reduced model)
+    # raw_full(scenario, mjcf): the full model's MuJoCo steps on the scenario without its driver, prepared (a
+    # fullbody.bare.BareRun; calling it steps and returns their wall time): bench's "driver overhead" yardstick
+    raw_full: Callable[[Scenario, Path | None], Callable[[], float]] | None = None
 
     @property
     def default_variant(self) -> str | None:

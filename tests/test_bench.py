@@ -66,7 +66,7 @@ def _fake_machine(calls, diverge=frozenset()):
     truck = get("truck")
     signals = [t.signal for t in builtin()[truck.bench.scenario].tolerances]
 
-    def simulate(scenario, model, mjcf=None, setting=None):
+    def simulate(scenario, model, mjcf=None, setting=None, sink=None, poses=True):
         setting = setting or Setting()
         calls.append((model, setting))
         dt = setting.timestep or 1e-3
@@ -139,6 +139,20 @@ def test_truck_bench_writes_the_frontier_table_and_picture(tmp_path, capsys):
     assert float(by_label["MuJoCo rk4 0.25 ms"]["error"]) < 1e-6  # RK4 has converged: no false floor
     assert by_label["MuJoCo rk4 1 ms"]["status"] == "diverged"  # refused, not reported as a result
     assert out_png.stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("name", ["truck", "loader", "quarter_car"])
+def test_driver_overhead_is_the_whole_call_and_its_loop_against_the_same_bare_steps(name):
+    machine = get(name)
+    scenario = replace(builtin()[machine.bench.scenario], duration=0.5)
+    overhead = bench.driver_overhead(machine, scenario, repeat=2)
+    steps = machine.simulate(scenario, "fullbody", None, None, poses=False)[0].stats.steps
+    assert f" {steps} steps" in overhead.how  # the bare run takes the driver's own steps
+    assert overhead.raw.repeats == overhead.driver.repeats == 2
+    # the loop is part of the whole call: never a larger share of the same bare steps
+    assert all(w >= lp for w, lp in zip(overhead.driver.wall_s, overhead.driver.inner_s, strict=True))
+    assert overhead.whole.median >= overhead.loop.median > 0
+    assert "driver overhead" in overhead.text()
 
 
 def test_loader_bench_measures_the_reduced_model_against_the_converged_full_one(capsys):

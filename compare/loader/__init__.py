@@ -26,6 +26,7 @@ MACHINE = Machine(
     model_file=runs.model_file,
     world=runs.world,
     mjcf_files=runs.mjcf_files,
+    raw_full=runs.raw_full,
     # converged reference: the MJCF's own integrator at 0.25 ms, a tenth of its step (checked against 0.5 ms)
     bench=Bench(
         scenario="loader_work_cycle",

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import mujoco
 
+from bondbench.fullbody.bare import BareRun
 from bondbench.fullbody.loader import FullLoader
 from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import ModelFileError
@@ -88,6 +89,13 @@ def simulate(
         inputs(scenario), scenario.duration, sample_rate=scenario.sample_rate, sink=sink, poses=poses
     )
     return result, loader.counts()
+
+
+def raw_full(scenario: Scenario, mjcf: Path | None = None) -> BareRun:
+    """The full model's MuJoCo steps on ``scenario`` without its driver (``bondbench bench``'s yardstick)."""
+    if mjcf is not None:
+        require_contract(Path(mjcf))
+    return full_loader(mjcf, bumps(scenario, mjcf)).bare_run(inputs(scenario), scenario.duration)
 
 
 def model_file(mjcf: Path | None = None) -> Path:

@@ -23,6 +23,7 @@ MACHINE = Machine(
     model_file=runs.model_file,
     world=runs.world,
     mjcf_files=runs.mjcf_files,
+    raw_full=runs.raw_full,
     bench=Bench(
         scenario="quarter_car_bump_80kmh",
         reduced_steps=(2.5e-4, 1e-3),  # s, beside its own 0.5 ms

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from bondbench.fullbody import rollout
+from bondbench.fullbody.bare import BareRun
 from bondbench.fullbody.quarter_car import FullQuarterCar
 from bondbench.fullbody.quarter_car.stepper import FullQuarterCarStepper
 from bondbench.mjcf import model_path
@@ -100,6 +101,11 @@ def _control_period(actuator: Actuator | None, mjcf: Path | None) -> float:
         raise BondbenchError(f"{model_path('quarter_car', 'scene.xml') if mjcf is None else mjcf}: no actuator, "
                              "so no control period: give the step period")  # fmt: skip
     return actuator.period
+
+
+def raw_full(scenario: Scenario, mjcf: Path | None = None) -> BareRun:
+    """The full model's MuJoCo steps on ``scenario`` without its driver (``bondbench bench``'s yardstick)."""
+    return full_model(None, mjcf).bare_run(inputs(scenario, mjcf), scenario.duration, scenario.sample_rate)
 
 
 def sweep_scene(scenario: Scenario) -> Path:

@@ -27,6 +27,7 @@ MACHINE = Machine(
     world=runs.world,
     sweep_scene=runs.sweep_scene,
     mjcf_files=runs.mjcf_files,
+    raw_full=runs.raw_full,
     bench=Bench(
         scenario="truck_rig_60kmh_paper",
         reduced_steps=(2.5e-4,),  # s, beside its own 0.5 ms (1 ms is beyond RK4's stability limit: refused)

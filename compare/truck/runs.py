@@ -9,6 +9,7 @@ from pathlib import Path
 
 import mujoco
 
+from bondbench.fullbody.bare import BareRun
 from bondbench.fullbody.truck import FullTruck
 from bondbench.fullbody.truck.model import SCENES
 from bondbench.mjcf import model_path
@@ -116,6 +117,14 @@ def simulate(
         poses=poses,
     )
     return result, full.counts()
+
+
+def raw_full(scenario: Scenario, mjcf: Path | None = None) -> BareRun:
+    """The full model's MuJoCo steps on ``scenario`` without its driver (``bondbench bench``'s yardstick)."""
+    o = scenario.options
+    bump = {"height": o.bump_height, "length": o.bump_length, "speed": o.speed} if o.rig == "drive" else None
+    return full_truck(o.rig, None, mjcf).bare_run(inputs(scenario, mjcf), scenario.duration, o.control,
+                                                  scenario.sample_rate, bump)  # fmt: skip
 
 
 def model_file(mjcf: Path | None = None) -> Path:

@@ -10,6 +10,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from bondbench.fullbody.bare import BareRun
 from bondbench.fullbody.engine import check, step
 from bondbench.fullbody.loader.build import TYRE_AXES, build_model, tyre_geom, tyre_joint
 from bondbench.mjcf import model_path
@@ -210,18 +211,12 @@ class FullLoader:
         MuJoCo diverges.
         """
         m = self.model
-        dt = m.opt.timestep
-        if not duration > 0 or not sample_rate > 0:
+        if not sample_rate > 0:
             raise BondbenchError(f"{self.origin}: duration and sample_rate must be > 0")
-        per_sample = steps_per(1.0 / sample_rate, dt, f"{self.origin}: sample period 1/sample_rate")
-        nsteps = int(round(duration / dt))
-        t_step = np.arange(nsteps) * dt
-        u = evaluate_inputs(inputs, t_step, INPUTS, "loader inputs")
-        s = self._settle()
+        per_sample = steps_per(1.0 / sample_rate, m.opt.timestep, f"{self.origin}: sample period 1/sample_rate")
+        ctrl, release = self.open_loop(inputs, duration)
+        nsteps = len(ctrl)
         d = self._settled_data()
-        cmd = operate(self.op, u, dt, artic0=float(s.qpos[self._qadr["artic"]]))
-        ctrl = self._controls(cmd, u["speed"], float(s.hub_height.mean()))
-        release = nsteps if cmd.held.all() else int(np.argmin(cmd.held))  # the first step released
         n_out = nsteps // per_sample + 1
         rec = _Recorder(self, n_out, poses)
         parts: list[SimResult] = []
@@ -253,6 +248,30 @@ class FullLoader:
         check(m, d, self.origin)
         stats = self._stats(time.perf_counter() - wall - spent, nsteps)
         return SimResult.joined(parts, stats) if sink else rec.result(stats)
+
+    def open_loop(self, inputs: Inputs, duration: float) -> tuple[np.ndarray, int]:
+        """The actuator controls at every step of a run of ``duration`` s under operator ``inputs`` (one row a
+        step, from the settled state) and the first step with the payload released (the step count if never)."""
+        m = self.model
+        dt = m.opt.timestep
+        if not duration > 0:
+            raise BondbenchError(f"{self.origin}: duration and sample_rate must be > 0")
+        nsteps = int(round(duration / dt))
+        u = evaluate_inputs(inputs, np.arange(nsteps) * dt, INPUTS, "loader inputs")
+        s = self._settle()
+        cmd = operate(self.op, u, dt, artic0=float(s.qpos[self._qadr["artic"]]))
+        release = nsteps if cmd.held.all() else int(np.argmin(cmd.held))
+        return self._controls(cmd, u["speed"], float(s.hub_height.mean())), release
+
+    def bare_run(self, inputs: Inputs, duration: float) -> BareRun:
+        """The MuJoCo steps of :meth:`simulate`'s run from the settled state, bare: its controls and the payload's
+        hold at every step (``ctrl``, ``eq_active``) in one rollout."""
+        ctrl, release = self.open_loop(inputs, duration)
+        d = self._settled_data()
+        spec = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_EQ_ACTIVE
+        eq = np.tile(d.eq_active.astype(float), (len(ctrl), 1))
+        eq[release:, self._hold] = 0.0
+        return BareRun.of(self.model, d, len(ctrl), np.hstack([ctrl, eq]), int(spec))
 
     def _stats(self, wall: float, nsteps: int) -> RunStats:
         integrator = mujoco.mjtIntegrator(self.model.opt.integrator).name.removeprefix("mjINT_").lower()

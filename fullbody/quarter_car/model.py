@@ -18,6 +18,7 @@ import mujoco
 import numpy as np
 
 from bondbench.fullbody import rollout
+from bondbench.fullbody.bare import BareRun
 from bondbench.fullbody.engine import (
     apply_setting,
     begin_step,
@@ -238,6 +239,17 @@ class FullQuarterCar:
         if sink is not None:
             return SimResult.joined(parts, self._stats(wall, n_steps))
         return self._result(rec, time_rec, wall, n_steps, duration, sample_rate, poses=poses)
+
+    def bare_run(self, inputs, duration: float, sample_rate: float = 1000.0) -> BareRun:
+        """The MuJoCo steps of :meth:`simulate`'s run (same arguments) from its start state, bare: the plate where
+        it starts and held (the rig has no contacts, so a step costs what it costs in the run)."""
+        dt = float(self.model.opt.timestep)
+        n_steps = round(duration * sample_rate) * steps_per(1.0 / sample_rate, dt, "sample period 1/sample_rate")
+        road = evaluate_inputs(inputs, np.zeros(1), INPUTS, "full quarter_car")
+        data = mujoco.MjData(self.model)
+        data.qpos[:] = self.qpos_eq
+        data.qpos[self.layout.road_qpos], data.qvel[self.layout.road_dof] = road["road"][0], road["road_rate"][0]
+        return BareRun.of(self.model, data, n_steps)
 
     def _stats(self, wall: float, n_steps: int) -> RunStats:
         model = self.model

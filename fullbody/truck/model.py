@@ -20,6 +20,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from bondbench.fullbody.bare import BareRun
 from bondbench.fullbody.engine import apply_setting, check, integrator_name, load_spec, step
 from bondbench.fullbody.statics import static_equilibrium
 from bondbench.fullbody.truck.control import RearControl
@@ -290,18 +291,7 @@ class FullTruck:
         ------
         BondbenchError for bad arguments or inputs; PhysicsError if MuJoCo warns or the state diverges.
         """
-        active = laws(control, "full truck")
-        if not (duration > 0.0 and sample_rate > 0.0):
-            raise BondbenchError(f"simulate: need duration > 0 and sample_rate > 0 (got {duration}, {sample_rate})")
-        if self.rig == "vertical" and inputs is None:
-            raise BondbenchError("simulate: the vertical rig needs inputs (road_<w>, road_rate_<w>)")
-        if self.rig == "drive" and bump is None:
-            raise BondbenchError("simulate: the drive-over needs bump = {height, length, speed}")
-        road = Bump.from_dict(bump) if self.rig == "drive" else None
-        self._check_step_stability()
-        scene = self._scene(road)
-        plan = _Plan.of(scene.model, duration, sample_rate, self.gains.ts if active else None, road)
-        drive = _RoadDrive.of(scene, plan, inputs, road)
+        scene, plan, drive, road = self._prepare(inputs, duration, control, sample_rate, bump)
         model = scene.model
         t_out = plan.t_out
         roads = _rig_road_heights(inputs, t_out) if road is None else _drive_road_heights(model, road, t_out)
@@ -322,6 +312,33 @@ class FullTruck:
             return SimResult.joined(parts, stats)
         signals = self._signals(scene, record, roads)
         return SimResult("fullbody", t_out, signals, stats, self._poses(scene, record) if poses else {})
+
+    def _prepare(self, inputs: Inputs | None, duration: float, control: str, sample_rate: float,
+                 bump: dict | None) -> tuple[_Scene, _Plan, _RoadDrive, Bump | None]:  # fmt: skip
+        """The scene, time grid and road drive of one run (arguments of :meth:`simulate`), checked."""
+        active = laws(control, "full truck")
+        if not (duration > 0.0 and sample_rate > 0.0):
+            raise BondbenchError(f"simulate: need duration > 0 and sample_rate > 0 (got {duration}, {sample_rate})")
+        if self.rig == "vertical" and inputs is None:
+            raise BondbenchError("simulate: the vertical rig needs inputs (road_<w>, road_rate_<w>)")
+        if self.rig == "drive" and bump is None:
+            raise BondbenchError("simulate: the drive-over needs bump = {height, length, speed}")
+        road = Bump.from_dict(bump) if self.rig == "drive" else None
+        self._check_step_stability()
+        scene = self._scene(road)
+        plan = _Plan.of(scene.model, duration, sample_rate, self.gains.ts if active else None, road)
+        return scene, plan, _RoadDrive.of(scene, plan, inputs, road), road
+
+    def bare_run(self, inputs: Inputs | None, duration: float, control: str = "passive", sample_rate: float = 1000.0,
+                 bump: dict | None = None) -> BareRun:  # fmt: skip
+        """The MuJoCo steps of :meth:`simulate`'s run (same arguments) from its start state, bare: the road where
+        it starts and held (the rig has no contacts, so a step costs what it costs in the run)."""
+        scene, plan, drive, _ = self._prepare(inputs, duration, control, sample_rate, bump)
+        data = mujoco.MjData(scene.model)
+        data.qpos[:] = scene.qpos_eq
+        data.time = plan.t_chunk[0]
+        data.qpos[scene.layout.road_qpos], data.qvel[scene.layout.road_dof] = drive.q[0], drive.v[0]
+        return BareRun.of(scene.model, data, plan.n_chunks * plan.chunk)
 
     def _run(self, scene: _Scene, plan: _Plan, drive: _RoadDrive, ctrl: RearControl, record: _Record,
              emit: Callable[[int, int, float], None] | None = None) -> float:  # fmt: skip
