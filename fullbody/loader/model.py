@@ -53,9 +53,10 @@ class FullLoader:
         self.op = Operator.from_model(model, origin)
         m = model
         self._wheel_sites = [m.site(f"wheel_{w}").id for w in WHEELS]
-        self._geom_wheel = np.full(m.ngeom, -1)  # geom id -> index of its wheel in WHEELS (-1: no tyre)
+        self._geom_wheel = [-1] * m.ngeom  # geom id -> index of its wheel in WHEELS (-1: no tyre)
         for i, w in enumerate(WHEELS):
             self._geom_wheel[m.geom(tyre_geom(w)).id] = i
+        self._force = np.zeros(6)
         self._act = {name: m.actuator(name).id for name in ("steer", "drive_front", "drive_rear", "lift", "tilt")}
         self._hold = m.equality("payload_hold").id
         self._body = {name: m.body(name).id for name in POSE_BODIES}
@@ -132,26 +133,19 @@ class FullLoader:
 
     def _tyre_loads(self, d: mujoco.MjData) -> np.ndarray:
         """Vertical (world z) contact force on each tyre (N): every contact of a tyre, in MuJoCo's order."""
-        loads = np.zeros(len(WHEELS))
-        if not d.ncon:
-            return loads
-        con = d.contact
-        first, second = self._geom_wheel[con.geom[:, 0]], self._geom_wheel[con.geom[:, 1]]
-        wheel = np.where(first >= 0, first, second)
-        mine = np.flatnonzero(wheel >= 0)
-        force = np.zeros((len(mine), 6))  # in the contact frame, as mj_contactForce gives it
-        if self.model.opt.cone == mujoco.mjtCone.mjCONE_PYRAMIDAL:
-            for row, i in enumerate(mine):
-                mujoco.mj_contactForce(self.model, d, int(i), force[row])
-        else:  # elliptic cones: the constraint forces themselves, dim of them
-            adr, dim = con.efc_address[mine], con.dim[mine]
-            for k in range(3):
-                use = (adr >= 0) & (dim > k)
-                force[use, k] = d.efc_force[adr[use] + k]
-        axes = con.frame[mine].reshape(-1, 3, 3)  # rows: the contact's normal and tangents (world)
-        fz = np.vecdot(axes[:, :, 2], force[:, :3])  # force on geom2 along world z
-        np.add.at(loads, wheel[mine], np.where(second[mine] >= 0, fz, -fz))
-        return loads
+        n, loads, wheel_of = d.ncon, [0.0] * len(WHEELS), self._geom_wheel
+        if not n:
+            return np.array(loads)
+        con, force, f = d.contact, np.empty((n, 3)), self._force
+        for i in range(n):
+            mujoco.mj_contactForce(self.model, d, i, f)  # in the contact frame
+            force[i] = f[:3]
+        fz = np.vecdot(con.frame.reshape(n, 3, 3)[:, :, 2], force).tolist()  # force on geom2 along world z
+        for (first, second), z in zip(con.geom.tolist(), fz, strict=True):
+            wheel = wheel_of[first] if wheel_of[first] >= 0 else wheel_of[second]
+            if wheel >= 0:
+                loads[wheel] += z if wheel_of[second] >= 0 else -z
+        return np.array(loads)
 
     # ------------------------------------------------------------------ public API
     def counts(self) -> dict[str, int]:
