@@ -159,10 +159,16 @@ class Overhead:
         """The driver's own stepping loop (its RunStats wall time) over bare steps, repeat by repeat."""
         return Spread.of([a / max(b, 1e-12) for a, b in zip(self.driver.inner_s, self.raw.wall_s, strict=True)])
 
+    @property
+    def cpu(self) -> Spread:
+        """Whole call over bare steps in process CPU time, repeat by repeat (steadier on a shared machine)."""
+        return Spread.of([a / max(b, 1e-12) for a, b in zip(self.driver.cpu_s, self.raw.cpu_s, strict=True)])
+
     def text(self) -> str:
         return (f"driver overhead ({self.machine}, full model at the MJCF's settings): whole simulate call "
-                f"{self.whole.text('.3g')}x the bare MuJoCo steps ({self.how}), its stepping loop "
-                f"{self.loop.text('.3g')}x (paired over {self.raw.repeats} interleaved repeats)")  # fmt: skip
+                f"{self.whole.text('.3g')}x the bare MuJoCo steps ({self.how}; CPU time {self.cpu.text('.3g')}x), "
+                f"its stepping loop {self.loop.text('.3g')}x (paired over {self.raw.repeats} interleaved "
+                "repeats)")  # fmt: skip
 
 
 def driver_overhead(machine: Machine, scenario: Scenario, repeat: int = REPEAT, mjcf: Path | None = None

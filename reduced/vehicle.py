@@ -113,7 +113,10 @@ def rk4_consistent_rate(t: np.ndarray, road: np.ndarray, rate: np.ndarray) -> np
     half-sine bump's rate jumps it keeps the tyre's integrated road displacement exact instead of O(dt) off.
     """
     road, rate = np.asarray(road, float), np.asarray(rate, float).copy()
-    if len(t) < 3 or not np.allclose(t[1::2], 0.5 * (t[:-1:2] + t[2::2])):
+    if len(t) < 3:
+        return rate
+    mid = 0.5 * (t[:-1:2] + t[2::2])
+    if not (np.abs(t[1::2] - mid) <= 1e-8 + 1e-5 * np.abs(mid)).all():  # np.allclose's test, without its overhead
         return rate
     h = t[2] - t[0]
     rate[1::2] = (6.0 * (road[2::2] - road[:-1:2]) / h - rate[:-1:2] - rate[2::2]) / 4.0

@@ -34,10 +34,10 @@ class QuarterCarOptions:
         def inputs(t: np.ndarray) -> dict[str, np.ndarray]:
             phase = np.pi * speed * np.asarray(t, dtype=float) / length
             on = (phase >= 0.0) & (phase <= np.pi)
-            return {
-                "road": np.where(on, height * np.sin(phase), 0.0),
-                "road_rate": np.where(on, height * np.pi * speed / length * np.cos(phase), 0.0),
-            }
+            road, rate = np.zeros(phase.shape), np.zeros(phase.shape)
+            road[on] = height * np.sin(phase[on])  # only on the bump (a short part of a run)
+            rate[on] = height * np.pi * speed / length * np.cos(phase[on])
+            return {"road": road, "road_rate": rate}
 
         return inputs
 

@@ -67,8 +67,10 @@ class TruckOptions:
             for w in WHEELS:
                 phase = np.pi * speed * (t - delays[w]) / length
                 on = (phase >= 0.0) & (phase <= np.pi)
-                out[f"road_{w}"] = np.where(on, height * np.sin(phase), 0.0)
-                out[f"road_rate_{w}"] = np.where(on, height * np.pi * speed / length * np.cos(phase), 0.0)
+                road, rate = np.zeros(phase.shape), np.zeros(phase.shape)
+                road[on] = height * np.sin(phase[on])  # only where the tyre is on the bump (a short part of a run)
+                rate[on] = height * np.pi * speed / length * np.cos(phase[on])
+                out[f"road_{w}"], out[f"road_rate_{w}"] = road, rate
             return out
 
         return inputs

@@ -13,7 +13,6 @@ on the integrator's stage grid and fed to the compiled bond graph as inputs.
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -183,11 +182,12 @@ class ReducedLoader:
         """Run from static equilibrium under operator ``inputs(t)`` (names of ``INPUTS``).
 
         Returns every LOADER_SIGNAL at t = k/sample_rate (displacements from equilibrium) and the world poses of
-        ``rear_frame`` and the wheels (none unless ``poses``). ``stats.wall_time_s`` covers the whole call:
-        kinematics, integration and signals. ``sink``, if given, gets the whole result once it is done. A
+        ``rear_frame`` and the wheels (none unless ``poses``). ``stats.wall_time_s`` is the compiled integration
+        loop's, as every model's (the whole call is timed by its caller: ``compare.timing``). ``sink``, if given,
+        gets the whole result once it is done. A
         non-finite state raises :class:`~bondbench.mjcf.errors.SimulationError` (time and state).
         """
-        start, want_poses = time.perf_counter(), poses
+        want_poses = poses
         if not (duration > 0 and sample_rate > 0):
             raise BondbenchError(
                 f"reduced loader: duration and sample_rate must be > 0 (got {duration}, {sample_rate})"
@@ -233,7 +233,7 @@ class ReducedLoader:
         sig.update(self._chassis_signals(tr.x, artic, shift, hubs))
         poses = self._poses(tr.x, sig, track, ground, pick, shift, hubs) if want_poses else {}
         signals = {n: sig[n] for n in names_of(SIGNALS)}
-        stats = RunStats(time.perf_counter() - start, tr.steps, tr.rhs_calls, "rk4", dt)
+        stats = RunStats(tr.wall_time_s, tr.steps, tr.rhs_calls, "rk4", dt)
         result = SimResult("reduced", tr.t, signals, stats, poses)
         if sink is not None:
             sink(result)
