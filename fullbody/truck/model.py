@@ -361,7 +361,7 @@ class FullTruck:
             plan.out_every,
             plan.ctrl_every,
         )
-        road_q, road_d = _span(layout.road_qpos), _span(layout.road_dof)
+        road_q, road_d, sites = _span(layout.road_qpos), _span(layout.road_dof), list(layout.point.values())
         loops = [(layout.actuator[w], layout.susp[w], susp_eq[w], w) for w in ctrl.loops]
         force, mj_step, mj_step1, mj_step2 = ctrl.force, mujoco.mj_step, mujoco.mj_step1, mujoco.mj_step2
         start = time.perf_counter()
@@ -388,12 +388,23 @@ class FullTruck:
                 for actuator, tendon, eq, w in loops:
                     ctrl_in[actuator] = force(w, eq - ten_length[tendon])
             if sample:
-                record.take(data, j // out_every)
+                i = j // out_every
+                record.take(data, i)
+                if not split:  # the forward gave the sample's acceleration
+                    _site_accelerations(model, data, sites, record.point[i])
+                    record.point_taken[i] = True
             if split:
                 mj_step2(model, data)
                 if sample:  # mj_step2 computed the sample's acceleration and constraint forces
-                    record.constraint[j // out_every] = data.qfrc_constraint
-                    record.qacc[j // out_every] = data.qacc
+                    record.constraint[i] = data.qfrc_constraint
+                    record.qacc[i] = data.qacc
+                    # its integration moved only qpos, qvel and time: at the sample's velocities again, the
+                    # com frames and site positions of mj_step1 and the sample's qacc give its site accelerations
+                    moved = qvel.copy()
+                    qvel[:] = record.qvel[i]
+                    _site_accelerations(model, data, sites, record.point[i])
+                    record.point_taken[i] = True
+                    qvel[:] = moved
                 if chunk > 1:
                     mj_step(model, data, chunk - 1)
             elif k < n_chunks:
@@ -446,23 +457,19 @@ class FullTruck:
         (``mj_rnePostConstraint``, ``mj_objectAcceleration``) at the sampled state and ``qacc``."""
         model, layout = scene.model, scene.layout
         out = {f"{key}_acc": rec.qacc[:, dof].copy() for key, dof in layout.body_dof.items()}
+        sites = list(layout.point.values())
         data = mujoco.MjData(model)
-        acc = np.empty(6)
-        points = {name: np.empty((len(rec.time), 3)) for name in layout.point}
-        for i in range(len(rec.time)):
+        for i in np.flatnonzero(~rec.point_taken):  # samples the loop did not take them at: from the record
             data.qpos[:], data.qvel[:] = rec.qpos[i], rec.qvel[i]
             # what the site acceleration reads: positions, com frames and velocities (not the whole forward)
             mujoco.mj_kinematics(model, data)
             mujoco.mj_comPos(model, data)
             mujoco.mj_comVel(model, data)
             data.qacc[:] = rec.qacc[i]
-            mujoco.mj_rnePostConstraint(model, data)
-            for name, site in layout.point.items():
-                mujoco.mj_objectAcceleration(model, data, mujoco.mjtObj.mjOBJ_SITE, site, acc, 0)
-                points[name][i] = acc[3:] + model.opt.gravity  # the world's cacc holds -gravity
-        for name, values in points.items():
+            _site_accelerations(model, data, sites, rec.point[i])
+        for j, name in enumerate(layout.point):
             for k, axis in enumerate("xyz"):
-                out[f"{name}_{axis}_acc"] = values[:, k]
+                out[f"{name}_{axis}_acc"] = rec.point[:, j, k].copy()
         return out
 
     def _poses(self, scene: _Scene, rec: _Record) -> dict[str, np.ndarray]:
@@ -553,6 +560,8 @@ class _Record:
     """Sampled raw state of one run (one row per output sample)."""
 
     def __init__(self, model: mujoco.MjModel, n: int) -> None:
+        self.point = np.empty((n, len(POINTS), 3))  # measuring points' accelerations (m/s^2, world, no gravity)
+        self.point_taken = np.zeros(n, dtype=bool)
         self.time = np.empty(n)
         self.qpos = np.empty((n, model.nq))
         self.qvel = np.empty((n, model.nv))
@@ -578,6 +587,16 @@ class _Record:
         self.velocity[i] = data.ten_velocity
         self.ctrl[i] = data.ctrl
         self.constraint[i] = data.qfrc_constraint
+
+
+def _site_accelerations(model: mujoco.MjModel, data: mujoco.MjData, sites: list[int], out: np.ndarray) -> None:
+    """Each site's linear acceleration (m/s^2, world axes, gravity excluded) into the rows of ``out`` from
+    ``data``'s positions, com frames, velocities and ``qacc`` (``mj_rnePostConstraint``, ``mj_objectAcceleration``)."""
+    mujoco.mj_rnePostConstraint(model, data)
+    acc = np.empty(6)
+    for row, site in enumerate(sites):
+        mujoco.mj_objectAcceleration(model, data, mujoco.mjtObj.mjOBJ_SITE, site, acc, 0)
+        out[row] = acc[3:] + model.opt.gravity  # the world's cacc holds -gravity
 
 
 def _span(index: np.ndarray) -> slice | np.ndarray:
