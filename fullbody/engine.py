@@ -66,27 +66,31 @@ def step(model: mujoco.MjModel, data: mujoco.MjData, nstep: int = 1, name: str =
     check(model, data, name)
 
 
-def begin_step(model: mujoco.MjModel, data: mujoco.MjData) -> None:
-    """The first part of one ``mj_step``: afterwards positions, velocities and what derives from them (tendon
-    lengths and velocities, sites) hold at the present state. ``mj_step1``; under RK4, which cannot split,
-    ``mj_step``'s own checks and its ``mj_forward`` (the inputs must already be set: its acceleration is the
-    first stage)."""
-    if model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4:
-        mujoco.mj_checkPos(model, data)
-        mujoco.mj_checkVel(model, data)
-        mujoco.mj_forward(model, data)
-    else:
-        mujoco.mj_step1(model, data)
+class SplitStep:
+    """One ``mj_step`` of ``model`` in two parts: after :meth:`begin` positions, velocities and what derives from
+    them (tendon lengths and velocities, sites) hold at the present state; :meth:`finish` takes the rest of the
+    step, bit for bit one ``mj_step``. ``mj_step1`` and ``mj_step2``; under RK4, which cannot split, ``mj_step``'s
+    own sequence: its checks and ``mj_forward`` (the inputs must already be set: its acceleration is the first
+    stage), then ``mj_checkAcc`` and ``mj_RungeKutta`` of order 4."""
 
+    def __init__(self, model: mujoco.MjModel) -> None:
+        self.model = model
+        self.rk4 = model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
 
-def finish_step(model: mujoco.MjModel, data: mujoco.MjData) -> None:
-    """The rest of the ``mj_step`` that :func:`begin_step` began: ``mj_step2``; under RK4 ``mj_step``'s own
-    sequence after its forward (``mj_checkAcc``, ``mj_RungeKutta`` of order 4). Bit for bit one ``mj_step``."""
-    if model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4:
-        mujoco.mj_checkAcc(model, data)
-        mujoco.mj_RungeKutta(model, data, 4)
-    else:
-        mujoco.mj_step2(model, data)
+    def begin(self, data: mujoco.MjData) -> None:
+        if self.rk4:
+            mujoco.mj_checkPos(self.model, data)
+            mujoco.mj_checkVel(self.model, data)
+            mujoco.mj_forward(self.model, data)
+        else:
+            mujoco.mj_step1(self.model, data)
+
+    def finish(self, data: mujoco.MjData) -> None:
+        if self.rk4:
+            mujoco.mj_checkAcc(self.model, data)
+            mujoco.mj_RungeKutta(self.model, data, 4)
+        else:
+            mujoco.mj_step2(self.model, data)
 
 
 def check(model: mujoco.MjModel, data: mujoco.MjData, name: str = "") -> None:

@@ -226,7 +226,7 @@ class FullLoader:
                 sink(parts[-1])
                 spent += time.perf_counter() - paused
 
-        d_ctrl, mj_step = d.ctrl, mujoco.mj_step
+        d_ctrl, mj_step, warnings, count = d.ctrl, mujoco.mj_step, d.warning.number, np.count_nonzero
         wall = time.perf_counter()
         sample()
         for k in range(nsteps):
@@ -235,7 +235,8 @@ class FullLoader:
             d_ctrl[:] = ctrl[k]
             mj_step(m, d)  # MuJoCo's warnings are counted: checked at the next sample
             if (k + 1) % per_sample == 0:
-                check(m, d, self.origin)
+                if count(warnings):  # every warning since the previous sample
+                    check(m, d, self.origin)
                 sample()
                 if observer is not None:
                     observer(m, d)

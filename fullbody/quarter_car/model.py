@@ -19,15 +19,7 @@ import numpy as np
 
 from bondbench.fullbody import rollout
 from bondbench.fullbody.bare import BareRun
-from bondbench.fullbody.engine import (
-    apply_setting,
-    begin_step,
-    check,
-    compile_spec,
-    finish_step,
-    integrator_name,
-    load_spec,
-)
+from bondbench.fullbody.engine import SplitStep, apply_setting, check, compile_spec, integrator_name, load_spec
 from bondbench.fullbody.statics import static_equilibrium
 from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import BondbenchError, ModelFileError
@@ -206,7 +198,14 @@ class FullQuarterCar:
         parts: list[SimResult] = []
         ends = {stop - 1: start for start, stop in stream_parts(n_out + 1, sample_rate)} if sink else {}
         spent = 0.0
-        road_q, road_d, mj_step = lay.road_qpos, lay.road_dof, mujoco.mj_step
+        road_q, road_d, mj_step, split = lay.road_qpos, lay.road_dof, mujoco.mj_step, SplitStep(model)
+        ten_length, ten_velocity, warnings, count = (
+            data.ten_length,
+            data.ten_velocity,
+            data.warning.number,
+            np.count_nonzero,
+        )
+        nt = model.ntendon
         start = time.perf_counter()
         for n in range(n_steps + 1):
             qpos[road_q] = q_road[n]
@@ -218,13 +217,14 @@ class FullQuarterCar:
                 continue
             # a sample: the step's own forward gives its tendons (no second forward at the same state)
             if n < n_steps:
-                begin_step(model, data)
+                split.begin(data)
             else:
                 mujoco.mj_forward(model, data)
             r = n // every
             time_rec[r] = data.time
-            rec[r, 0], rec[r, 1] = qpos[i_body], qpos[i_wheel]
-            rec[r, 2:] = np.concatenate([data.ten_length, data.ten_velocity])
+            row = rec[r]
+            row[0], row[1] = qpos[i_body], qpos[i_wheel]
+            row[2 : 2 + nt], row[2 + nt :] = ten_length, ten_velocity
             if r in ends:
                 paused = time.perf_counter()
                 first = ends[r]
@@ -233,8 +233,9 @@ class FullQuarterCar:
                 sink(parts[-1])
                 spent += time.perf_counter() - paused
             if n < n_steps:
-                finish_step(model, data)
-            check(model, data, name)  # every warning since the previous sample
+                split.finish(data)
+            if count(warnings):  # every warning since the previous sample
+                check(model, data, name)
         wall = time.perf_counter() - start - spent
         if sink is not None:
             return SimResult.joined(parts, self._stats(wall, n_steps))

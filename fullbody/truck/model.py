@@ -364,6 +364,7 @@ class FullTruck:
         road_q, road_d, sites = _span(layout.road_qpos), _span(layout.road_dof), list(layout.point.values())
         loops = [(layout.actuator[w], layout.susp[w], susp_eq[w], w) for w in ctrl.loops]
         force, mj_step, mj_step1, mj_step2 = ctrl.force, mujoco.mj_step, mujoco.mj_step1, mujoco.mj_step2
+        warnings, count = data.warning.number, np.count_nonzero
         start = time.perf_counter()
         qpos, qvel, qfrc, ten_length, ctrl_in = data.qpos, data.qvel, data.qfrc_applied, data.ten_length, data.ctrl
         for k in range(n_chunks + 1):
@@ -410,7 +411,8 @@ class FullTruck:
             elif k < n_chunks:
                 mj_step(model, data, chunk)
             if sample:
-                check(model, data, name)  # every warning since the previous sample
+                if count(warnings):  # every warning since the previous sample
+                    check(model, data, name)
                 if emit is not None and j // out_every in ends:
                     paused = time.perf_counter()
                     emit(ends[j // out_every], j // out_every + 1, paused - start - spent)
