@@ -103,11 +103,13 @@ def _press(px, pz, ylo, yhi, x, y, z, radius):
 
 
 @njit(cache=True)
-def envelope(px, pz, ylo, yhi, xs, ys, radius, d0, out) -> None:
-    """Per sample: the hub height z with penetration sum = d0, by Newton kept inside a bisection bracket."""
+def envelope(px, pz, ylo, yhi, xs, ys, radius, d0, out, before=math.nan) -> None:
+    """Per sample: the hub height z with penetration sum = d0, by Newton kept inside a bisection bracket, each
+    search from the last sample's z (the first from ``before``, the value of ``out`` one sample earlier; NaN:
+    flat)."""
     flat = radius - d0
     top = radius + pz.max()
-    z = flat
+    z = flat if math.isnan(before) else flat + before
     for k in range(xs.shape[0]):
         lo, hi = flat, top  # the sum is >= d0 at the flat height and 0 above every bump
         for _ in range(60):

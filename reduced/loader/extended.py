@@ -233,10 +233,10 @@ def _tilt(roll: np.ndarray, pitch: np.ndarray, point: tuple[float, float, float]
 
 
 @njit(cache=True)
-def _lag(u: np.ndarray, tau: np.ndarray, h: float) -> np.ndarray:  # pragma: no cover - compiled
-    """First-order lag tau dv/dt = u - v from v = u[0], trapezoidal on a grid of step ``h`` s."""
+def _lag(u: np.ndarray, tau: np.ndarray, h: float, v0: float) -> np.ndarray:  # pragma: no cover - compiled
+    """First-order lag tau dv/dt = u - v from v = ``v0`` (NaN: u[0]), trapezoidal on a grid of step ``h`` s."""
     v = np.empty_like(u)
-    v[0] = u[0]
+    v[0] = u[0] if math.isnan(v0) else v0
     for k in range(1, len(u)):
         a = 0.5 * h / tau[k]
         v[k] = (v[k - 1] * (1.0 - a) + a * (u[k - 1] + u[k])) / (1.0 + a)
@@ -350,18 +350,21 @@ class ExtendedLoader(ReducedLoader):
             return commanded
         tau = np.broadcast_to((self._home["mass"] - self.params.payload_mass * (~cmd.held)) / c, commanded.shape).copy()
         commanded = np.ascontiguousarray(commanded, float)
-        speed = _lag(commanded, tau, h)
+        start = grid.get("start") or {}
+        v0 = start.get("speed", math.nan)  # a step interface's stretch: the path's speed at its first sample
+        speed = _lag(commanded, tau, h, v0)
         if len(self.profiles.x):  # on bumps: the flanks' fore-aft force slows the path (two fixed-point passes)
             for _ in range(2):
-                grid["flank"] = self._flank_force(path(self.params, speed, cmd.artic, h), speed, h)
-                speed = _lag(commanded + grid["flank"] / c, tau, h)
+                track = path(self.params, speed, cmd.artic, h, start.get("path"))
+                grid["flank"] = self._flank_force(track, speed, h, start.get("road"))
+                speed = _lag(commanded + grid["flank"] / c, tau, h, v0)
         return speed
 
-    def _flank_force(self, track, speed: np.ndarray, h: float) -> np.ndarray:
+    def _flank_force(self, track, speed: np.ndarray, h: float, before: dict | None = None) -> np.ndarray:
         """Fore-aft force (N, forward +) of the bump flanks on the machine along ``track``: each tyre's static load
         times the slope of its effective road along the travel, against the travel (the horizontal part of the
-        resting sphere's normal force)."""
-        height, rate = road(self.profiles, track, h, self.params.tyre_radius, RIGID_CONTACT)
+        resting sphere's normal force); ``before``: the roads one sample before (see :func:`.steering.road`)."""
+        height, rate = road(self.profiles, track, h, self.params.tyre_radius, RIGID_CONTACT, before)
         moving = np.abs(speed) > 0.05
         per_speed = np.divide(1.0, speed, out=np.zeros_like(speed), where=moving)
         static = self.static()
@@ -380,8 +383,12 @@ class ExtendedLoader(ReducedLoader):
         # nothing physically, so its jump is taken out of every rate and every position shift
         smooth = com.copy()
         if np.any(~cmd.held):
-            held_props = self._mass_properties(p, cmd.artic, link, np.ones(len(cmd.held), bool))
-            smooth = np.where(cmd.held[:, None], com, com + (held_props["com"] - com)[np.argmax(~cmd.held)])
+            jump = (grid.get("start") or {}).get("release_jump")  # a step interface's stretch after the release
+            if jump is None:
+                held_props = self._mass_properties(p, cmd.artic, link, np.ones(len(cmd.held), bool))
+                jump = (held_props["com"] - com)[np.argmax(~cmd.held)]
+            grid["release_jump"] = jump
+            smooth = np.where(cmd.held[:, None], com, com + jump)
         grid["com"], grid["jump"] = smooth, com - smooth
         drift = np.empty_like(smooth)
         for k in range(3):

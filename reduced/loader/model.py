@@ -31,7 +31,7 @@ from .envelope import Profiles
 from .graph import build_graph, table_one
 from .linkage import POSE
 from .loads import LOADS, LoadConstants, loads
-from .operator import Kinematics, kinematics
+from .operator import Kinematics, Start, kinematics
 from .params import LoaderParams
 from .steering import path, road
 
@@ -190,49 +190,63 @@ class ReducedLoader:
             raise BondbenchError(
                 f"reduced loader: duration and sample_rate must be > 0 (got {duration}, {sample_rate})"
             )
-        period = 1.0 / sample_rate
-        dt = period / math.ceil(period / DT_MAX - 1e-9)
+        dt = self.step_for(1.0 / sample_rate)
         grid: dict[str, object] = {}
 
         def system_inputs(t: np.ndarray) -> dict[str, np.ndarray]:
-            h = 0.5 * dt
-            u = evaluate_inputs(inputs, t, INPUTS, "reduced loader")
-            cmd = kinematics(self.params, u, h)
-            link, lift, tilt = self._linkage(cmd.lift_length, cmd.tilt_length, cmd.held)
-            speed = self._travel_speed(self.travel_ratio * u["speed"], cmd, h, grid)
-            track = path(self.params, speed, cmd.artic, h)
-            height, rate = road(self.profiles, track, h, self.params.tyre_radius, RIGID_CONTACT)
-            grid.update(cmd=cmd, link=link, lift=lift, tilt=tilt, track=track, height=height)
-            return self._grid_inputs(cmd, link, track, speed, rate, h, grid)
+            return self._stage_inputs(evaluate_inputs(inputs, t, INPUTS, "reduced loader"), 0.5 * dt, grid)
 
         tr = self.system.simulate(self.x_eq, system_inputs, duration, dt, sample_rate)
-        every = 2 * steps_per(period, dt, "reduced loader: sample period 1/sample_rate")
-        pick = lambda a: a[::every][: len(tr.t)]  # noqa: E731
+        every = 2 * steps_per(1.0 / sample_rate, dt, "reduced loader: sample period 1/sample_rate")
+        signals, poses = self._signals(tr.t, tr.x, tr.y, grid, lambda a: a[::every][: len(tr.t)])
+        stats = RunStats(time.perf_counter() - start, tr.steps, tr.rhs_calls, "rk4", dt)
+        return SimResult("reduced", tr.t, signals, stats, poses)
+
+    @staticmethod
+    def step_for(period: float) -> float:
+        """The RK4 step (s) for samples every ``period`` s: the largest whole fraction of it up to DT_MAX."""
+        return period / math.ceil(period / DT_MAX - 1e-9)
+
+    def _stage_inputs(self, u: dict[str, np.ndarray], h: float, grid: dict) -> dict[str, np.ndarray]:
+        """The bond graph's inputs on a stretch of the stage grid (step ``h`` s) from the operator inputs ``u``
+        (INPUTS arrays); ``grid`` keeps the kinematics for the signals, and its ``"start"`` (a dict, absent from
+        t = 0) says where a step interface's stretch starts: ``kinematics`` (:class:`.operator.Start`), ``path``
+        (see :func:`.steering.path`), ``road`` and what a variant keeps."""
+        start = grid.get("start") or {}
+        cmd = kinematics(self.params, u, h, start.get("kinematics", Start()))
+        link, lift, tilt = self._linkage(cmd.lift_length, cmd.tilt_length, cmd.held)
+        speed = self._travel_speed(self.travel_ratio * u["speed"], cmd, h, grid)
+        track = path(self.params, speed, cmd.artic, h, start.get("path"))
+        height, rate = road(self.profiles, track, h, self.params.tyre_radius, RIGID_CONTACT, start.get("road"))
+        grid.update(cmd=cmd, link=link, lift=lift, tilt=tilt, track=track, height=height, speed=speed)
+        return self._grid_inputs(cmd, link, track, speed, rate, h, grid)
+
+    def _signals(self, t: np.ndarray, x: np.ndarray, y: np.ndarray, grid: dict, pick) -> tuple[dict, dict]:
+        """Every signal of SIGNALS and the poses at the samples ``t`` (s) from the states ``x`` and outputs ``y``
+        (a row each) and the stage-grid kinematics in ``grid``, ``pick`` taking the samples' stages of an array."""
         cmd, link, track = grid["cmd"], grid["link"], grid["track"]
         artic = pick(cmd.artic)
         shift = tuple(pick(v) for v in self._com_shift(grid, len(cmd.artic)))
         grid["shift"] = shift
-        sig = dict(t=tr.t, yaw=pick(track.yaw), x=pick(track.x), y=pick(track.y), artic=artic)
+        sig = dict(t=t, yaw=pick(track.yaw), x=pick(track.x), y=pick(track.y), artic=artic)
         for name in ("boom_angle", "bucket_angle", "load_x", "load_z"):
             sig[name] = pick(link[POSE.index(name)])
         sig["lift_cyl_len"], sig["tilt_cyl_len"] = pick(grid["lift"]), pick(grid["tilt"])
         ground = (
             {w: terrain_height(self.bumps, *(pick(v) for v in track.wheels[w])) for w in WHEELS}
             if self.bumps
-            else dict.fromkeys(WHEELS, np.zeros(len(tr.t)))
+            else dict.fromkeys(WHEELS, np.zeros(len(t)))
         )
         for w in WHEELS:
             # README: settled hub height above the terrain under the hub minus the current one; the hub rides
             # the effective road less the spring's extra compression
             defl = self._out[f"tyre_{w}.defl"]
-            sig[f"tyre_defl_{w}"] = tr.y[:, defl] - self.y_eq[defl] + ground[w] - pick(grid["height"][w])
-            sig[f"tyre_load_{w}"] = tr.y[:, self._out[f"tyre_{w}.force"]].copy()
+            sig[f"tyre_defl_{w}"] = y[:, defl] - self.y_eq[defl] + ground[w] - pick(grid["height"][w])
+            sig[f"tyre_load_{w}"] = y[:, self._out[f"tyre_{w}.force"]].copy()
         hubs = {w: ground[w] - sig[f"tyre_defl_{w}"] for w in WHEELS}  # hub heights from equilibrium (m)
-        sig.update(self._chassis_signals(tr.x, artic, shift, hubs))
-        poses = self._poses(tr.x, sig, track, ground, pick, shift, hubs)
-        signals = {n: sig[n] for n in names_of(SIGNALS)}
-        stats = RunStats(time.perf_counter() - start, tr.steps, tr.rhs_calls, "rk4", dt)
-        return SimResult("reduced", tr.t, signals, stats, poses)
+        sig.update(self._chassis_signals(x, artic, shift, hubs))
+        poses = self._poses(x, sig, track, ground, pick, shift, hubs)
+        return {n: sig[n] for n in names_of(SIGNALS)}, poses
 
     def _grid_inputs(self, cmd: Kinematics, link: np.ndarray, track, speed: np.ndarray, rate: dict, h: float,
                      grid: dict) -> dict[str, np.ndarray]:  # fmt: skip

@@ -8,6 +8,7 @@ of its actuator in the MJCF (kv/kp of the servo, the lag of a type-1 servo on a 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,17 +27,40 @@ class Kinematics:
     lift_length: np.ndarray
     tilt_length: np.ndarray
     held: np.ndarray
+    request: np.ndarray | None = None  # articulation request before the steering drive's lag (rad)
+    extension: tuple[np.ndarray, np.ndarray] | None = None  # lift, tilt piston extension from qpos0 (m)
+    followed: tuple[np.ndarray, np.ndarray] | None = None  # the extensions through the drives' lags (m)
 
 
-def kinematics(p: LoaderParams, u: dict[str, np.ndarray], h: float) -> Kinematics:
-    """The operator law and the drives on inputs ``u`` (INPUTS arrays) sampled every ``h`` s from t = 0."""
+@dataclass(frozen=True)
+class Start:
+    """Where a stretch of the grid starts (a step interface's stretch; the defaults: at rest at t = 0): the
+    articulation request one sample before (rad); at the first sample the lagged articulation (rad), each piston's
+    extension from qpos0 and its lagged extension (m; NaN: the command itself, as at t = 0)."""
+
+    request: float = 0.0
+    artic: float = math.nan
+    lift_extension: float = 0.0
+    lift: float = math.nan
+    tilt_extension: float = 0.0
+    tilt: float = math.nan
+
+
+def kinematics(p: LoaderParams, u: dict[str, np.ndarray], h: float, start: Start = Start()) -> Kinematics:
+    """The operator law and the drives on inputs ``u`` (INPUTS arrays) sampled every ``h`` s from ``start``
+    (default: at rest at t = 0)."""
     op, drives, lk = p.operator, p.drives, p.linkage
-    cmd = operate(op, u, h)
-    _follow(cmd.artic, _gain(h, drives.steer_lag))
-    lift, tilt = cmd.lift_velocity, cmd.tilt_velocity  # become the lengths, in place
-    _cylinder(lift, h, *op.lift_stroke, _gain(h, drives.lift_lag), lk.lift_length0)
-    _cylinder(tilt, h, *op.tilt_stroke, _gain(h, drives.tilt_lag), lk.tilt_length0)
-    return Kinematics(cmd.artic, lift, tilt, cmd.held)
+    cmd = operate(op, u, h, start.request)
+    request = cmd.artic.copy()
+    _follow(cmd.artic, _gain(h, drives.steer_lag), start.artic)
+    lift, tilt = cmd.lift_velocity, cmd.tilt_velocity  # become the extensions, in place
+    _stroke(lift, h, *op.lift_stroke, start.lift_extension)
+    _stroke(tilt, h, *op.tilt_stroke, start.tilt_extension)
+    extension = (lift.copy(), tilt.copy())
+    _follow(lift, _gain(h, drives.lift_lag), start.lift)
+    _follow(tilt, _gain(h, drives.tilt_lag), start.tilt)
+    return Kinematics(cmd.artic, lk.lift_length0 + lift, lk.tilt_length0 + tilt, cmd.held, request, extension,
+                      (lift, tilt))  # fmt: skip
 
 
 def _gain(h: float, tau: float) -> float:
@@ -46,19 +70,10 @@ def _gain(h: float, tau: float) -> float:
 
 
 @njit(cache=True)
-def _cylinder(velocity: np.ndarray, h: float, low: float, high: float, gain: float, length0: float) -> None:
-    """In place: piston velocities (m/s) -> cylinder lengths (m): the extension from qpos0 integrated and stopped
-    at ``low`` and ``high`` (m), followed through the drive's lag (``gain`` < 0: none), plus ``length0`` (m)."""
-    _stroke(velocity, h, low, high)
-    _follow(velocity, gain)
-    for k in range(velocity.shape[0]):
-        velocity[k] = length0 + velocity[k]
-
-
-@njit(cache=True)
-def _stroke(velocity: np.ndarray, h: float, low: float, high: float) -> None:
-    """In place: extension e_k = clip(e_{k-1} + v_{k-1} h, low, high) from e_0 = 0 (m)."""
-    e, last = 0.0, velocity[0]
+def _stroke(velocity: np.ndarray, h: float, low: float, high: float, e0: float) -> None:
+    """In place: piston velocities (m/s) -> extension from qpos0 e_k = clip(e_{k-1} + v_{k-1} h, low, high) from
+    e_0 = ``e0`` (m)."""
+    e, last = e0, velocity[0]
     velocity[0] = e
     for k in range(1, velocity.shape[0]):
         e = min(max(e + last * h, low), high)
@@ -67,12 +82,13 @@ def _stroke(velocity: np.ndarray, h: float, low: float, high: float) -> None:
 
 
 @njit(cache=True)
-def _follow(command: np.ndarray, gain: float) -> None:
-    """In place: first-order response y_k = y_{k-1} + gain (c_{k-1} - y_{k-1}) from y_0 = c_0; none for
-    ``gain`` < 0."""
+def _follow(command: np.ndarray, gain: float, y0: float) -> None:
+    """In place: first-order response y_k = y_{k-1} + gain (c_{k-1} - y_{k-1}) from y_0 = ``y0`` (NaN: c_0); none
+    for ``gain`` < 0."""
     if gain < 0.0:
         return
-    y, last = command[0], command[0]
+    y, last = (command[0] if math.isnan(y0) else y0), command[0]
+    command[0] = y
     for k in range(1, command.shape[0]):
         y += gain * (last - y)
         last = command[k]

@@ -1,0 +1,167 @@
+"""The reduced loader one control period at a time, horizon-free: the operator's levers in, the signals out.
+
+Each :meth:`ReducedLoaderStepper.step` evaluates the model's own stage-input pipeline
+(:meth:`~.model.ReducedLoader._stage_inputs`: the operator law, the drives, the linkage, the path, the road,
+the loads) on a short stretch of the RK4 stage grid and advances the compiled bond graph over the period with the
+system's step kernel (:meth:`~bondbench.reduced.bondgraph.System.stepper`). Lever ``k`` acts on the stages of
+period ``k``, ``(kP, (k+1)P]``, the first stage of the run on lever 0. The stretch starts two stages before the
+period (the recursions of the operator, drives, path, speed lag and road search continue from the last stretch's
+values there, :class:`.operator.Start`) and runs two stages past its end with the lever held, so the central
+differences of the pipeline are interior at every stage the period integrates.
+
+Against the batch run of the same lever samples (:meth:`~.model.ReducedLoader.simulate`) what differs is what
+the batch sees ahead: at a lever change its central differences at the period's last stage take the next
+lever (the stepper, causal, cannot), and its linkage is solved on every LINKAGE_EVERY-th stage of the whole
+grid and interpolated between, the stepper's on its stretch's ends.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from bondbench.mjcf.errors import BondbenchError
+from bondbench.mjcf.loader.names import INPUTS
+from bondbench.mjcf.names import WHEELS
+from bondbench.mjcf.timing import steps_per
+
+from .model import ReducedLoader
+from .operator import Start
+
+BACK = 2  # stages of the last stretch the next one starts from (central differences of rates: two)
+AHEAD = 2  # stages past the period's end, the lever held
+
+
+class ReducedLoaderStepper:
+    """The reduced loader stepped a period at a time (the Physics protocol of ``compare/environment.py``).
+
+    ``step(action, n)`` holds ``action`` (names of ``INPUTS``: steer rad, speed m/s, lift_lever and tilt_lever
+    -1..1, unload 0/1; a name left out keeps its last value, all 0 at the start) for ``n`` periods of
+    ``period`` s; ``signals()`` and ``poses()`` read the present time, ``time`` (s).
+    """
+
+    def __init__(self, loader: ReducedLoader, period: float) -> None:
+        if not period > 0:
+            raise BondbenchError(f"reduced loader: step period must be > 0 s (got {period})")
+        self.loader, self.period = loader, float(period)
+        self.dt = loader.step_for(self.period)
+        self.steps = steps_per(self.period, self.dt, "reduced loader: step period")
+        self._h = 0.5 * self.dt
+        self._pending: dict[str, np.ndarray] = {}
+        home = dict(zip(loader.system.inputs, loader.u_home, strict=True))
+        self._home = {k: np.full(1, v) for k, v in home.items()}
+        self.core = loader.system.stepper(loader.x_eq, self.dt, None, self._stage_values)
+        self.reset()
+
+    def _stage_values(self, t: np.ndarray) -> dict[str, np.ndarray]:
+        """The bond graph's inputs the core asks for: the period's stages (its step), else the home row (its
+        stability check at reset)."""
+        return self._pending if len(t) > 1 else self._home
+
+    def reset(self) -> None:
+        """Back to static equilibrium at t = 0, every lever 0, the payload held."""
+        self.core.reset()
+        self._k = 0  # periods taken
+        self._levers = dict.fromkeys(INPUTS, 0.0)
+        self._grid: dict | None = None  # the last stretch's pipeline values
+        self._u: dict[str, np.ndarray] | None = None  # ... and its levers
+        self._first = 0  # global stage index of the last stretch's first sample
+        self._now: tuple[dict, dict] | None = None
+
+    @property
+    def time(self) -> float:
+        """Simulated time (s)."""
+        return self._k * self.period
+
+    def step(self, action: dict[str, float] | None = None, n: int = 1) -> None:
+        """Advance ``n`` periods with ``action`` held (see the class docstring); a BondbenchError for an unknown
+        or non-finite lever, a SimulationError (time and state) for a non-finite state."""
+        for name, value in (action or {}).items():
+            if name not in INPUTS:
+                raise BondbenchError(f"reduced loader: no lever {name!r} (levers: {', '.join(INPUTS)})")
+            if not math.isfinite(value):
+                raise BondbenchError(f"reduced loader: lever {name!r} is not finite ({value})")
+            self._levers[name] = float(value)
+        for _ in range(int(n)):
+            self._period()
+
+    def _period(self) -> None:
+        """One period: the stretch's stage inputs, then the bond graph over it."""
+        two_n = 2 * self.steps
+        end = two_n * (self._k + 1)  # global stage index of the period's end
+        first = max(end - two_n - BACK, 0)
+        size = end + AHEAD - first + 1
+        u = {k: np.full(size, v) for k, v in self._levers.items()}
+        grid: dict = {}
+        if self._u is not None:
+            j = first - self._first  # the new stretch's first stage in the last one
+            keep = end - two_n - first + 1  # stages up to the period's start: the last levers'
+            for k in INPUTS:
+                u[k][:keep] = self._u[k][j : j + keep]
+            if first > 0:
+                grid["start"] = self._start(j)
+                if not grid["start"]["held"]:
+                    u["unload"][:] = 1.0  # a released payload stays released
+        values = self.loader._stage_inputs(u, self._h, grid)
+        row = end - two_n - first
+        self._pending = {k: v[row : row + two_n + 1] for k, v in values.items()}
+        self.core.step(None, self.steps)
+        self._grid, self._u, self._first = grid, u, first
+        self._present = (end - first, values)
+        self._k += 1
+        self._now = None
+
+    def _start(self, j: int) -> dict:
+        """Where the next stretch starts: the last stretch's values at its sample ``j`` (and ``j - 1``)."""
+        g = self._grid
+        cmd, track = g["cmd"], g["track"]
+        start = {
+            "kinematics": Start(
+                request=float(cmd.request[j - 1]),
+                artic=float(cmd.artic[j]),
+                lift_extension=float(cmd.extension[0][j]),
+                lift=float(cmd.followed[0][j]),
+                tilt_extension=float(cmd.extension[1][j]),
+                tilt=float(cmd.followed[1][j]),
+            ),
+            "path": (float(track.x[j]), float(track.y[j]), float(track.yaw[j]), float(track.yaw_rate[j])),
+            "road": {w: float(g["height"][w][j - 1]) for w in WHEELS},
+            "speed": float(g["speed"][j]),
+            "held": bool(cmd.held[j - 1]),
+        }
+        if not cmd.held[j - 1] and "release_jump" in g:
+            start["release_jump"] = g["release_jump"]
+        return start
+
+    def _read(self) -> tuple[dict, dict]:
+        """Signals and poses at the present time (computed once per period)."""
+        if self._now is None:
+            loader, system = self.loader, self.loader.system
+            x = self.core.state
+            if self._grid is None:  # at rest at t = 0: the batch run's first sample
+                signals = {k: float(v[0]) for k, v in self._rest()[0].items()}
+                self._now = (signals, self._rest()[1])
+                return self._now
+            at, values = self._present
+            u = np.array([values[name][at] for name in system.inputs])
+            y = system.output_values(x, u)
+            sig, poses = loader._signals(np.array([self.time]), x[None], y[None], self._grid, lambda a: a[at : at + 1])
+            self._now = ({k: float(v[0]) for k, v in sig.items()}, {k: v[0] for k, v in poses.items()})
+        return self._now
+
+    def _rest(self) -> tuple[dict, dict]:
+        """The first sample (t = 0) as the batch run gives it, every lever 0."""
+        if not hasattr(self, "_rest_sample"):
+            result = self.loader.simulate(lambda t: {k: np.zeros_like(t) for k in INPUTS}, self.period,
+                                          1.0 / self.period)  # fmt: skip
+            self._rest_sample = (result.signals, {k: v[0] for k, v in result.poses.items()})
+        return self._rest_sample
+
+    def signals(self) -> dict[str, float]:
+        """Every signal of ``SIGNALS`` (units there) at the present time."""
+        return dict(self._read()[0])
+
+    def poses(self) -> dict[str, np.ndarray]:
+        """World pose [x, y, z, qw, qx, qy, qz] of each body of the batch run's poses at the present time."""
+        return {k: v.copy() for k, v in self._read()[1].items()}
