@@ -10,6 +10,7 @@ from pathlib import Path
 import mujoco
 
 from bondbench.fullbody.loader import FullLoader
+from bondbench.fullbody.loader.stepper import FullLoaderStepper
 from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import ModelFileError
 from bondbench.mjcf.files import XmlIndex, compile_file
@@ -17,6 +18,7 @@ from bondbench.mjcf.names import WHEELS, Inputs
 from bondbench.mjcf.results import SimResult
 from bondbench.mjcf.terrain import Bump
 from bondbench.reduced.loader import VARIANTS, ReducedLoader
+from bondbench.reduced.loader.stepper import ReducedLoaderStepper
 
 from ..machine import Counts, Setting
 from ..scenarios import Scenario
@@ -79,6 +81,25 @@ def simulate(
     else:
         loader = full_loader(mjcf, bump_set, setting.timestep if setting else None)
     return loader.simulate(inputs(scenario), scenario.duration, sample_rate=scenario.sample_rate), loader.counts()
+
+
+def stepper(
+    scenario: Scenario,
+    model: str,
+    mjcf: Path | None = None,
+    setting: Setting | None = None,
+    period: float | None = None,
+) -> ReducedLoaderStepper | FullLoaderStepper:
+    """One loader model on ``scenario``'s ground (its bumps) stepped ``period`` s at a time (None: the MJCF's
+    control period, its timestep: the full model sets its controls every step), from the scenario's start; the
+    levers are the caller's (``step(action)``, names of INPUTS). ``setting`` as in :func:`simulate`."""
+    if mjcf is not None:
+        require_contract(Path(mjcf))
+    bump_set = bumps(scenario, mjcf)
+    if model == "reduced":
+        period = period or float(full_loader(mjcf, bump_set).model.opt.timestep)
+        return ReducedLoaderStepper(reduced_loader(mjcf, bump_set, setting.reduced if setting else None), period)
+    return FullLoaderStepper(full_loader(mjcf, bump_set, setting.timestep if setting else None), period)
 
 
 def model_file(mjcf: Path | None = None) -> Path:
