@@ -141,8 +141,13 @@ def dig_and_dump() -> Task:
         physics=_physics(CYCLE_SCENARIO),
         actuators=actuators(tuple(INPUTS)),
         observations=_units(CYCLE_OBSERVED),
-        reward=_Delivery(float(ref["x"][at]), float(ref["y"][at]), float(ref["load_z"][at] - size[2]),
-                         float(size[1]), (empty + 0.5 * payload) * gravity),  # fmt: skip
+        reward=_Delivery(
+            float(ref["x"][at]),
+            float(ref["y"][at]),
+            float(ref["load_z"][at] - size[2]),
+            float(size[1]),
+            (empty + 0.5 * payload) * gravity,
+        ),  # fmt: skip
         duration=scenario.duration,
         period=float(model.opt.timestep),
     )
