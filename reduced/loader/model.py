@@ -221,9 +221,10 @@ class ReducedLoader:
         grid.update(cmd=cmd, link=link, lift=lift, tilt=tilt, track=track, height=height, speed=speed)
         return self._grid_inputs(cmd, link, track, speed, rate, h, grid)
 
-    def _signals(self, t: np.ndarray, x: np.ndarray, y: np.ndarray, grid: dict, pick) -> tuple[dict, dict]:
-        """Every signal of SIGNALS and the poses at the samples ``t`` (s) from the states ``x`` and outputs ``y``
-        (a row each) and the stage-grid kinematics in ``grid``, ``pick`` taking the samples' stages of an array."""
+    def _signals(self, t: np.ndarray, x: np.ndarray, y: np.ndarray, grid: dict, pick, poses: bool = True):
+        """Every signal of SIGNALS and the poses (``poses`` False: none, {}) at the samples ``t`` (s) from the states
+        ``x`` and outputs ``y`` (a row each) and the stage-grid kinematics in ``grid``, ``pick`` taking the samples'
+        stages of an array."""
         cmd, link, track = grid["cmd"], grid["link"], grid["track"]
         artic = pick(cmd.artic)
         shift = tuple(pick(v) for v in self._com_shift(grid, len(cmd.artic)))
@@ -245,8 +246,8 @@ class ReducedLoader:
             sig[f"tyre_load_{w}"] = y[:, self._out[f"tyre_{w}.force"]].copy()
         hubs = {w: ground[w] - sig[f"tyre_defl_{w}"] for w in WHEELS}  # hub heights from equilibrium (m)
         sig.update(self._chassis_signals(x, artic, shift, hubs))
-        poses = self._poses(x, sig, track, ground, pick, shift, hubs)
-        return {n: sig[n] for n in names_of(SIGNALS)}, poses
+        signals = {n: sig[n] for n in names_of(SIGNALS)}
+        return signals, (self._poses(x, sig, track, ground, pick, shift, hubs) if poses else {})
 
     def _grid_inputs(self, cmd: Kinematics, link: np.ndarray, track, speed: np.ndarray, rate: dict, h: float,
                      grid: dict) -> dict[str, np.ndarray]:  # fmt: skip

@@ -52,6 +52,7 @@ class ReducedLoaderStepper:
         home = dict(zip(loader.system.inputs, loader.u_home, strict=True))
         self._home = {k: np.full(1, v) for k, v in home.items()}
         self.core = loader.system.stepper(loader.x_eq, self.dt, None, self._stage_values)
+        self._rest_sample: tuple[dict, dict] | None = None
         self.reset()
 
     def _stage_values(self, t: np.ndarray) -> dict[str, np.ndarray]:
@@ -67,7 +68,8 @@ class ReducedLoaderStepper:
         self._grid: dict | None = None  # the last stretch's pipeline values
         self._u: dict[str, np.ndarray] | None = None  # ... and its levers
         self._first = 0  # global stage index of the last stretch's first sample
-        self._now: tuple[dict, dict] | None = None
+        self._present: tuple[int, dict] | None = None  # the present stage in the stretch, its stage inputs
+        self._now: tuple[dict, dict | None] | None = None
 
     @property
     def time(self) -> float:
@@ -134,34 +136,37 @@ class ReducedLoaderStepper:
             start["release_jump"] = g["release_jump"]
         return start
 
-    def _read(self) -> tuple[dict, dict]:
-        """Signals and poses at the present time (computed once per period)."""
-        if self._now is None:
-            loader, system = self.loader, self.loader.system
-            x = self.core.state
+    def _read(self, poses: bool) -> tuple[dict, dict | None]:
+        """Signals (and the poses if ``poses``) at the present time, each computed once per period."""
+        if self._now is None or (poses and self._now[1] is None):
             if self._grid is None:  # at rest at t = 0: the batch run's first sample
-                signals = {k: float(v[0]) for k, v in self._rest()[0].items()}
-                self._now = (signals, self._rest()[1])
+                self._now = self._rest()
                 return self._now
-            at, values = self._present
+            system, (at, values) = self.loader.system, self._present
+            x = self.core.state
             u = np.array([values[name][at] for name in system.inputs])
             y = system.output_values(x, u)
-            sig, poses = loader._signals(np.array([self.time]), x[None], y[None], self._grid, lambda a: a[at : at + 1])
-            self._now = ({k: float(v[0]) for k, v in sig.items()}, {k: v[0] for k, v in poses.items()})
+            sig, pose = self.loader._signals(np.array([self.time]), x[None], y[None], self._grid,
+                                             lambda a: a[at : at + 1], poses)  # fmt: skip
+            self._now = (
+                {k: float(v[0]) for k, v in sig.items()},
+                {k: v[0] for k, v in pose.items()} if poses else None,
+            )
         return self._now
 
     def _rest(self) -> tuple[dict, dict]:
         """The first sample (t = 0) as the batch run gives it, every lever 0."""
-        if not hasattr(self, "_rest_sample"):
+        if self._rest_sample is None:
             result = self.loader.simulate(lambda t: {k: np.zeros_like(t) for k in INPUTS}, self.period,
                                           1.0 / self.period)  # fmt: skip
-            self._rest_sample = (result.signals, {k: v[0] for k, v in result.poses.items()})
+            self._rest_sample = ({k: float(v[0]) for k, v in result.signals.items()},
+                                 {k: v[0] for k, v in result.poses.items()})  # fmt: skip
         return self._rest_sample
 
     def signals(self) -> dict[str, float]:
         """Every signal of ``SIGNALS`` (units there) at the present time."""
-        return dict(self._read()[0])
+        return dict(self._read(False)[0])
 
     def poses(self) -> dict[str, np.ndarray]:
         """World pose [x, y, z, qw, qx, qy, qz] of each body of the batch run's poses at the present time."""
-        return {k: v.copy() for k, v in self._read()[1].items()}
+        return {k: v.copy() for k, v in self._read(True)[1].items()}
