@@ -10,9 +10,12 @@ values there, :class:`.operator.Start`) and runs two stages past its end with th
 differences of the pipeline are interior at every stage the period integrates.
 
 Against the batch run of the same lever samples (:meth:`~.model.ReducedLoader.simulate`) what differs is what
-the batch sees ahead: at a lever change its central differences at the period's last stage take the next
-lever (the stepper, causal, cannot), and its linkage is solved on every LINKAGE_EVERY-th stage of the whole
-grid and interpolated between, the stepper's on its stretch's ends.
+the batch sees ahead. Its central differences at a period's last stage take the next period's lever (a speed
+step, a release's jump of the linkage): that stage ends one period (RK4's k4) and starts the next (k1), and the
+stepper, causal, learns the lever only for the second; it adds what the first missed to the second (k1 takes
+2 u_new - u_old), so a lever step's impulse is the batch's and only its timing within the step differs. And the
+batch solves its linkage on every LINKAGE_EVERY-th stage of the whole run and interpolates between, the stepper
+on its stretch's ends. Measured on the built-in scenarios (tests/test_loader_step.py holds the exact cases).
 """
 
 from __future__ import annotations
@@ -68,6 +71,7 @@ class ReducedLoaderStepper:
         self._grid: dict | None = None  # the last stretch's pipeline values
         self._u: dict[str, np.ndarray] | None = None  # ... and its levers
         self._first = 0  # global stage index of the last stretch's first sample
+        self._ended: dict[str, float] | None = None  # the stage inputs the last period ended on
         self._present: tuple[int, dict] | None = None  # the present stage in the stretch, its stage inputs
         self._now: tuple[dict, dict | None] | None = None
 
@@ -107,7 +111,12 @@ class ReducedLoaderStepper:
                     u["unload"][:] = 1.0  # a released payload stays released
         values = self.loader._stage_inputs(u, self._h, grid)
         row = end - two_n - first
-        self._pending = {k: v[row : row + two_n + 1] for k, v in values.items()}
+        pending = {k: v[row : row + two_n + 1].copy() for k, v in values.items()}
+        if self._ended is not None:  # the period's first stage ended the last period too, before this lever
+            for k, v in pending.items():
+                v[0] += v[0] - self._ended[k]
+        self._ended = {k: v[-1] for k, v in pending.items()}
+        self._pending = pending
         self.core.step(None, self.steps)
         self._grid, self._u, self._first = grid, u, first
         self._present = (end - first, values)
