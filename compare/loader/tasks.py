@@ -71,16 +71,20 @@ def _physics(scenario: str):
 
 @dataclass
 class _PathReward:
-    """drive_path's reward (module docstring)."""
+    """drive_path's reward (module docstring): the reference's samples every ``dt`` s from t = 0, linear between
+    (held after the last)."""
 
-    t: np.ndarray
-    x: np.ndarray
-    y: np.ndarray
+    dt: float
+    x: list[float]
+    y: list[float]
     d_ok: float
 
     def __call__(self, s: dict[str, float]) -> float:
-        dx = s["x"] - np.interp(s["t"], self.t, self.x)
-        dy = s["y"] - np.interp(s["t"], self.t, self.y)
+        at = min(s["t"] / self.dt, len(self.x) - 1.0)
+        i = min(int(at), len(self.x) - 2)
+        f = at - i
+        dx = s["x"] - (self.x[i] + f * (self.x[i + 1] - self.x[i]))
+        dy = s["y"] - (self.y[i] + f * (self.y[i + 1] - self.y[i]))
         return 1.0 / (1.0 + (dx * dx + dy * dy) / self.d_ok**2)
 
 
@@ -118,7 +122,7 @@ def drive_path() -> Task:
         physics=_physics(PATH_SCENARIO),
         actuators=actuators(("steer", "speed")),
         observations=_units(PATH_OBSERVED),
-        reward=_PathReward(ref["t"], ref["x"], ref["y"], half_track),
+        reward=_PathReward(1.0 / builtin()[PATH_SCENARIO].sample_rate, list(ref["x"]), list(ref["y"]), half_track),
         duration=builtin()[PATH_SCENARIO].duration,
         period=period,
     )
