@@ -2,7 +2,7 @@
 
 Full model: identical samples and poses on a lift/unload and a turning scenario. Reduced model (both variants):
 to 1e-9 relative where the batch run does not look ahead of the present lever (reduced/loader/stepper.py):
-levers held through a turn, and a lift/unload scenario with the linkage solved on every stage (the batch
+levers held through a turn and over a bump, and a lift/unload scenario with the linkage solved on every stage (the batch
 interpolates between every LINKAGE_EVERY-th stage of the whole run, which no stepper can know in advance); for
 the extended variant up to the release (its centre-of-mass rate at the stage before a release takes the linkage's
 jump at the release from the next period's lever).
@@ -39,6 +39,12 @@ def _held_turn():
     s = builtin()["loader_turn"]
     o = s.options
     return replace(s, duration=2.0, options=replace(o, speed=(o.speed[-1],), steer=(o.steer[-1],)))
+
+
+def _held_bump():
+    """loader_bump_rear_left reversing at its 1 m/s from t = 0: the rear-left wheel meets the bump at ~2 s."""
+    s = builtin()["loader_bump_rear_left"]
+    return replace(s, duration=4.0, options=replace(s.options, speed=((0.0, s.options.speed[-1][1]),)))
 
 
 def _levers(scenario, period: float) -> dict[str, np.ndarray]:
@@ -81,7 +87,7 @@ def test_full_loader_step_is_the_batch_loop(scenario):
 def _compare_reduced(scenario, variant: str, period: float, until: float | None = None) -> None:
     """Stepper vs batch up to ``until`` s (None: the end), the batch run a few periods longer (its central
     differences are one-sided at its end)."""
-    loader = runs.reduced_loader(None, (), variant)
+    loader = runs.reduced_loader(None, runs.bumps(scenario), variant)
     longer = replace(scenario, duration=scenario.duration + 4 * period)
     levers = _levers(longer, period)
     n = len(levers["steer"])
@@ -110,6 +116,11 @@ def _compare_reduced(scenario, variant: str, period: float, until: float | None 
 @pytest.mark.parametrize("period", [0.01, 0.02])
 def test_reduced_loader_step_matches_batch_turning(variant, period):
     _compare_reduced(_held_turn(), variant, period)
+
+
+@pytest.mark.parametrize("variant", ["extended", "paper"])
+def test_reduced_loader_step_matches_batch_over_a_bump(variant):
+    _compare_reduced(_held_bump(), variant, 0.01)
 
 
 @pytest.mark.parametrize("variant", ["extended", "paper"])

@@ -350,25 +350,33 @@ class ExtendedLoader(ReducedLoader):
             return commanded
         tau = np.broadcast_to((self._home["mass"] - self.params.payload_mass * (~cmd.held)) / c, commanded.shape).copy()
         commanded = np.ascontiguousarray(commanded, float)
+        # a step interface's stretch starts where the last one's values were: the speed (each pass's, on bumps),
+        # and each pass's path and road (grid["passes"] keeps them)
         start = grid.get("start") or {}
-        v0 = start.get("speed", math.nan)  # a step interface's stretch: the path's speed at its first sample
-        speed = _lag(commanded, tau, h, v0)
+        passes = start.get("passes") or ({}, {})
+        speed = _lag(commanded, tau, h, start.get("first_speed", start.get("speed", math.nan)))
         if len(self.profiles.x):  # on bumps: the flanks' fore-aft force slows the path (two fixed-point passes)
-            for _ in range(2):
-                track = path(self.params, speed, cmd.artic, h, start.get("path"))
-                grid["flank"] = self._flank_force(track, speed, h, start.get("road"))
-                speed = _lag(commanded + grid["flank"] / c, tau, h, v0)
+            grid["first_speed"], grid["passes"] = speed, []
+            for before in passes:
+                track = path(self.params, speed, cmd.artic, h, before.get("path"))
+                flank, height = self._flank_force(track, speed, h, before.get("road"))
+                if "flank" in before:  # its first sample's slope is one-sided here, central in the last stretch
+                    flank[0] = before["flank"]
+                speed = _lag(commanded + flank / c, tau, h, before.get("speed", math.nan))
+                grid["flank"] = flank
+                grid["passes"].append({"track": track, "height": height, "speed": speed, "flank": flank})
         return speed
 
-    def _flank_force(self, track, speed: np.ndarray, h: float, before: dict | None = None) -> np.ndarray:
+    def _flank_force(self, track, speed: np.ndarray, h: float, before: dict | None = None) -> tuple[np.ndarray, dict]:
         """Fore-aft force (N, forward +) of the bump flanks on the machine along ``track``: each tyre's static load
         times the slope of its effective road along the travel, against the travel (the horizontal part of the
-        resting sphere's normal force); ``before``: the roads one sample before (see :func:`.steering.road`)."""
+        resting sphere's normal force); with the effective roads (m) it takes. ``before``: the roads one sample
+        before (see :func:`.steering.road`)."""
         height, rate = road(self.profiles, track, h, self.params.tyre_radius, RIGID_CONTACT, before)
         moving = np.abs(speed) > 0.05
         per_speed = np.divide(1.0, speed, out=np.zeros_like(speed), where=moving)
         static = self.static()
-        return -sum(static[f"tyre_load_{w}"] * rate[w] * per_speed for w in WHEELS)
+        return -sum(static[f"tyre_load_{w}"] * rate[w] * per_speed for w in WHEELS), height
 
     def _grid_inputs(self, cmd, link, track, speed, rate, h, grid) -> dict[str, np.ndarray]:
         return self._extended_inputs(cmd, link, track.yaw, speed, rate, h, grid)

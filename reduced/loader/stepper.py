@@ -6,7 +6,7 @@ the loads) on a short stretch of the RK4 stage grid and advances the compiled bo
 system's step kernel (:meth:`~bondbench.reduced.bondgraph.System.stepper`). Lever ``k`` acts on the stages of
 period ``k``, ``(kP, (k+1)P]``, the first stage of the run on lever 0. The stretch starts two stages before the
 period (the recursions of the operator, drives, path, speed lag and road search continue from the last stretch's
-values there, :class:`.operator.Start`) and runs two stages past its end with the lever held, so the central
+values there, :class:`.operator.Start`) and runs AHEAD stages past its end with the lever held, so the central
 differences of the pipeline are interior at every stage the period integrates.
 
 Against the batch run of the same lever samples (:meth:`~.model.ReducedLoader.simulate`) what differs is what
@@ -33,7 +33,8 @@ from .model import ReducedLoader
 from .operator import Start
 
 BACK = 2  # stages of the last stretch the next one starts from (central differences of rates: two)
-AHEAD = 2  # stages past the period's end, the lever held
+AHEAD = 4  # stages past the period's end, the lever held (the extended variant's passes on bumps move its one-sided
+# end a stage in each: central differences of rates need two, each of two passes one more)
 
 
 class ReducedLoaderStepper:
@@ -136,13 +137,20 @@ class ReducedLoaderStepper:
                 tilt_extension=float(cmd.extension[1][j]),
                 tilt=float(cmd.followed[1][j]),
             ),
-            "path": (float(track.x[j]), float(track.y[j]), float(track.yaw[j]), float(track.yaw_rate[j])),
+            "path": _path_at(track, j),
             "road": {w: float(g["height"][w][j - 1]) for w in WHEELS},
             "speed": float(g["speed"][j]),
             "held": bool(cmd.held[j - 1]),
         }
         if not cmd.held[j - 1] and "release_jump" in g:
             start["release_jump"] = g["release_jump"]
+        if "passes" in g:  # a variant's fixed-point passes on bumps (the extended one's path speed)
+            start["first_speed"] = float(g["first_speed"][j])
+            start["passes"] = [
+                {"path": _path_at(p["track"], j), "road": {w: float(p["height"][w][j - 1]) for w in WHEELS},
+                 "speed": float(p["speed"][j]), "flank": float(p["flank"][j])}
+                for p in g["passes"]
+            ]  # fmt: skip
         return start
 
     def _read(self, poses: bool) -> tuple[dict, dict | None]:
@@ -179,3 +187,8 @@ class ReducedLoaderStepper:
     def poses(self) -> dict[str, np.ndarray]:
         """World pose [x, y, z, qw, qx, qy, qz] of each body of the batch run's poses at the present time."""
         return {k: v.copy() for k, v in self._read(True)[1].items()}
+
+
+def _path_at(track, j: int) -> tuple[float, float, float, float]:
+    """A path's start at its sample ``j``: x, y (m), yaw (rad), yaw rate (rad/s) (see :func:`.steering.path`)."""
+    return float(track.x[j]), float(track.y[j]), float(track.yaw[j]), float(track.yaw_rate[j])
