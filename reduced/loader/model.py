@@ -142,13 +142,16 @@ class ReducedLoader:
         return x
 
     # --- simulation --------------------------------------------------------------------------------
-    def _linkage(self, lift: np.ndarray, tilt: np.ndarray, held: np.ndarray) -> tuple[np.ndarray, ...]:
+    def _linkage(
+        self, lift: np.ndarray, tilt: np.ndarray, held: np.ndarray, every: int | None = None
+    ) -> tuple[np.ndarray, ...]:
         """Linkage solution for commanded cylinder lengths (m): each cylinder shortened by its holding force over
         its stiffness (but not past its end stops), then solved. Returns the rows POSE and RATES of
         :meth:`Linkage.solve_with_rates` and the lift and tilt cylinder lengths as loaded (m).
 
-        The pose changes only where a length does, and smoothly: it is solved on every LINKAGE_EVERY-th sample
-        of change (and both sides of a release) and interpolated between (error ~1e-6 m at 0.3 m/s pistons).
+        The pose changes only where a length does, and smoothly: it is solved on every LINKAGE_EVERY-th (or
+        ``every``-th) sample of change (and both sides of a release) and interpolated between (error ~1e-6 m at
+        0.3 m/s pistons).
         """
         p, lk = self.params, self.params.linkage
         change = np.ones(len(lift), bool)
@@ -156,7 +159,7 @@ class ReducedLoader:
         first, run = np.flatnonzero(change), np.cumsum(change) - 1
         mass = p.payload_mass * held[first]
         steps = np.flatnonzero(np.diff(mass))
-        at = np.arange(0, len(first), LINKAGE_EVERY)
+        at = np.arange(0, len(first), every or LINKAGE_EVERY)
         at = np.unique(np.concatenate([at, [len(first) - 1], steps, steps + 1]))
         l1, l2 = lift[first[at]], tilt[first[at]]
         f1, f2 = lk.holding_forces(l1, l2, mass[at], p.gravity)
@@ -211,10 +214,11 @@ class ReducedLoader:
         """The bond graph's inputs on a stretch of the stage grid (step ``h`` s) from the operator inputs ``u``
         (INPUTS arrays); ``grid`` keeps the kinematics for the signals, and its ``"start"`` (a dict, absent from
         t = 0) says where a step interface's stretch starts: ``kinematics`` (:class:`.operator.Start`), ``path``
-        (see :func:`.steering.path`), ``road`` and what a variant keeps."""
+        (see :func:`.steering.path`), ``road`` and what a variant keeps; its ``"linkage_every"`` overrides
+        LINKAGE_EVERY."""
         start = grid.get("start") or {}
         cmd = kinematics(self.params, u, h, start.get("kinematics", Start()))
-        link, lift, tilt = self._linkage(cmd.lift_length, cmd.tilt_length, cmd.held)
+        link, lift, tilt = self._linkage(cmd.lift_length, cmd.tilt_length, cmd.held, grid.get("linkage_every"))
         speed = self._travel_speed(self.travel_ratio * u["speed"], cmd, h, grid)
         track = path(self.params, speed, cmd.artic, h, start.get("path"))
         height, rate = road(self.profiles, track, h, self.params.tyre_radius, RIGID_CONTACT, start.get("road"))

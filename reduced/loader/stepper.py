@@ -14,8 +14,9 @@ the batch sees ahead. Its central differences at a period's last stage take the 
 step, a release's jump of the linkage): that stage ends one period (RK4's k4) and starts the next (k1), and the
 stepper, causal, learns the lever only for the second; it adds what the first missed to the second (k1 takes
 2 u_new - u_old), so a lever step's impulse is the batch's and only its timing within the step differs. And the
-batch solves its linkage on every LINKAGE_EVERY-th stage of the whole run and interpolates between, the stepper
-on its stretch's ends. Measured on the built-in scenarios (tests/test_loader_step.py holds the exact cases).
+batch solves its linkage on every LINKAGE_EVERY-th stage of the whole run and interpolates between; the stepper
+solves it on every stage of its stretch. Measured on the built-in scenarios in the README ("Step by step");
+tests/test_loader_step.py holds the exact cases.
 """
 
 from __future__ import annotations
@@ -100,7 +101,7 @@ class ReducedLoaderStepper:
         first = max(end - two_n - BACK, 0)
         size = end + AHEAD - first + 1
         u = {k: np.full(size, v) for k, v in self._levers.items()}
-        grid: dict = {}
+        grid: dict = {"linkage_every": 1}  # a stretch is short: its linkage solved on every stage
         if self._u is not None:
             j = first - self._first  # the new stretch's first stage in the last one
             keep = end - two_n - first + 1  # stages up to the period's start: the last levers'
