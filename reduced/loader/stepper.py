@@ -1,13 +1,15 @@
 """The reduced loader one control period at a time, horizon-free: the operator's levers in, the signals out.
 
-Each :meth:`ReducedLoaderStepper.step` evaluates the model's own stage-input pipeline
+Each :meth:`ReducedLoaderStepper.step` takes its stage inputs from the model's own stage-input pipeline
 (:meth:`~.model.ReducedLoader._stage_inputs`: the operator law, the drives, the linkage, the path, the road,
-the loads) on a short stretch of the RK4 stage grid and advances the compiled bond graph over the period with the
+the loads) on a stretch of the RK4 stage grid and advances the compiled bond graph over the period with the
 system's step kernel (:meth:`~bondbench.reduced.bondgraph.System.stepper`). Lever ``k`` acts on the stages of
-period ``k``, ``(kP, (k+1)P]``, the first stage of the run on lever 0. The stretch starts two stages before the
+period ``k``, ``(kP, (k+1)P]``, the first stage of the run on lever 0. A stretch starts two stages before a
 period (the recursions of the operator, drives, path, speed lag and road search continue from the last stretch's
-values there, :class:`.operator.Start`) and runs AHEAD stages past its end with the lever held, so the central
-differences of the pipeline are interior at every stage the period integrates.
+values there, :class:`.operator.Start`) and runs AHEAD stages past the last period it covers with the levers
+held, so the central differences of the pipeline are interior at every stage a period integrates. A lever change
+starts a stretch of one period; while the levers stay, each new stretch covers twice as many (the pipeline's cost
+is mostly per call), and the values are the same as one stretch a period would give.
 
 Against the batch run of the same lever samples (:meth:`~.model.ReducedLoader.simulate`) what differs is what
 the batch sees ahead. Its central differences at a period's last stage take the next period's lever (a speed
@@ -33,6 +35,7 @@ from bondbench.mjcf.timing import steps_per
 from .model import ReducedLoader
 from .operator import Start
 
+MAX_BLOCK = 64  # periods a stretch covers at most while the levers stay
 BACK = 2  # stages of the last stretch the next one starts from (central differences of rates: two)
 AHEAD = 4  # stages past the period's end, the lever held (the extended variant's passes on bumps move its one-sided
 # end a stage in each: central differences of rates need two, each of two passes one more)
@@ -73,6 +76,10 @@ class ReducedLoaderStepper:
         self._grid: dict | None = None  # the last stretch's pipeline values
         self._u: dict[str, np.ndarray] | None = None  # ... and its levers
         self._first = 0  # global stage index of the last stretch's first sample
+        self._values: dict[str, np.ndarray] | None = None  # the stretch's stage inputs
+        self._covered = 0  # global stage index of the last period end the stretch covers
+        self._block = 1  # periods of the stretch
+        self._changed = True  # a lever changed since the stretch was made
         self._ended: dict[str, float] | None = None  # the stage inputs the last period ended on
         self._present: tuple[int, dict] | None = None  # the present stage in the stretch, its stage inputs
         self._now: tuple[dict, dict | None] | None = None
@@ -90,40 +97,53 @@ class ReducedLoaderStepper:
                 raise BondbenchError(f"reduced loader: no lever {name!r} (levers: {', '.join(INPUTS)})")
             if not math.isfinite(value):
                 raise BondbenchError(f"reduced loader: lever {name!r} is not finite ({value})")
+            self._changed |= float(value) != self._levers[name]
             self._levers[name] = float(value)
         for _ in range(int(n)):
             self._period()
 
     def _period(self) -> None:
-        """One period: the stretch's stage inputs, then the bond graph over it."""
+        """One period: its stage inputs (from the stretch that covers it, a new one after a lever change), then the
+        bond graph over it."""
         two_n = 2 * self.steps
-        end = two_n * (self._k + 1)  # global stage index of the period's end
-        first = max(end - two_n - BACK, 0)
-        size = end + AHEAD - first + 1
-        u = {k: np.full(size, v) for k, v in self._levers.items()}
-        grid: dict = {"linkage_every": 1}  # a stretch is short: its linkage solved on every stage
-        if self._u is not None:
-            j = first - self._first  # the new stretch's first stage in the last one
-            keep = end - two_n - first + 1  # stages up to the period's start: the last levers'
-            for k in INPUTS:
-                u[k][:keep] = self._u[k][j : j + keep]
-            if first > 0:
-                grid["start"] = self._start(j)
-                if not grid["start"]["held"]:
-                    u["unload"][:] = 1.0  # a released payload stays released
-        values = self.loader._stage_inputs(u, self._h, grid)
-        row = end - two_n - first
-        pending = {k: v[row : row + two_n + 1].copy() for k, v in values.items()}
+        begin = two_n * self._k  # global stage index of the period's start
+        if self._changed or self._values is None or begin + two_n > self._covered:
+            self._stretch(begin)
+        row = begin - self._first
+        pending = {k: v[row : row + two_n + 1].copy() for k, v in self._values.items()}
         if self._ended is not None:  # the period's first stage ended the last period too, before this lever
             for k, v in pending.items():
                 v[0] += v[0] - self._ended[k]
         self._ended = {k: v[-1] for k, v in pending.items()}
         self._pending = pending
         self.core.step(None, self.steps)
-        self._grid, self._u, self._first = grid, u, first
-        self._present = (end - first, values)
+        self._present = (begin + two_n - self._first, self._values)
         self._k += 1
         self._now = None
+
+    def _stretch(self, begin: int) -> None:
+        """The stage inputs from two stages before ``begin`` (a global stage index) for as many periods as the
+        levers have stayed (doubling up to MAX_BLOCK: they are what a stretch a period would give) and AHEAD
+        stages more, the stretch's recursions started from the last stretch's values."""
+        self._block = 1 if self._changed else min(2 * self._block, MAX_BLOCK)
+        self._changed = False
+        two_n = 2 * self.steps
+        first = max(begin - BACK, 0)
+        covered = begin + self._block * two_n
+        size = covered + AHEAD - first + 1
+        u = {k: np.full(size, v) for k, v in self._levers.items()}
+        grid: dict = {"linkage_every": 1}  # a stretch is short: its linkage solved on every stage
+        if self._u is not None:
+            j = first - self._first  # the new stretch's first stage in the last one
+            keep = begin - first + 1  # stages up to the period's start: the last levers'
+            for k in INPUTS:
+                u[k][:keep] = self._u[k][j : j + keep]
+            if first > 0:
+                grid["start"] = self._start(j)
+                if not grid["start"]["held"]:
+                    u["unload"][:] = 1.0  # a released payload stays released
+        self._values = self.loader._stage_inputs(u, self._h, grid)
+        self._grid, self._u, self._first, self._covered = grid, u, first, covered
 
     def _start(self, j: int) -> dict:
         """Where the next stretch starts: the last stretch's values at its sample ``j`` (and ``j - 1``)."""
