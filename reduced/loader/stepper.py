@@ -80,7 +80,7 @@ class ReducedLoaderStepper:
         self._covered = 0  # global stage index of the last period end the stretch covers
         self._block = 1  # periods of the stretch
         self._changed = True  # a lever changed since the stretch was made
-        self._ended: dict[str, float] | None = None  # the stage inputs the last period ended on
+        self._ended: tuple[dict, int] | None = None  # the stage inputs the last period ended on: stretch, index
         self._present: tuple[int, dict] | None = None  # the present stage in the stretch, its stage inputs
         self._now: tuple[dict, dict | None] | None = None
 
@@ -107,14 +107,17 @@ class ReducedLoaderStepper:
         bond graph over it."""
         two_n = 2 * self.steps
         begin = two_n * self._k  # global stage index of the period's start
-        if self._changed or self._values is None or begin + two_n > self._covered:
+        fresh = self._changed or self._values is None or begin + two_n > self._covered
+        if fresh:
             self._stretch(begin)
         row = begin - self._first
-        pending = {k: v[row : row + two_n + 1].copy() for k, v in self._values.items()}
-        if self._ended is not None:  # the period's first stage ended the last period too, before this lever
+        pending = {k: v[row : row + two_n + 1] for k, v in self._values.items()}
+        if fresh and self._ended is not None:  # its first stage ended the last period too, before this stretch
+            ended, at = self._ended
+            pending = {k: v.copy() for k, v in pending.items()}
             for k, v in pending.items():
-                v[0] += v[0] - self._ended[k]
-        self._ended = {k: v[-1] for k, v in pending.items()}
+                v[0] += v[0] - ended[k][at]
+        self._ended = (self._values, row + two_n)
         self._pending = pending
         self.core.step(None, self.steps)
         self._present = (begin + two_n - self._first, self._values)
