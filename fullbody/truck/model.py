@@ -309,7 +309,7 @@ class FullTruck:
         t_out = plan.t_out
         roads = _rig_road_heights(inputs, t_out) if road is None else _drive_road_heights(model, road, t_out)
         signals = self._signals(scene, record, roads)
-        return SimResult("fullbody", t_out, signals, stats, self._poses(scene, record))
+        return SimResult("fullbody", t_out, signals, stats, self._poses(scene, record.qpos))
 
     def _run(self, scene: _Scene, plan: _Plan, drive: _RoadDrive, ctrl: RearControl) -> tuple[_Record, float]:
         """Step ``scene`` through ``plan`` with the road driven kinematically and the controllers sampled;
@@ -423,15 +423,16 @@ class FullTruck:
                 out[f"{name}_{axis}_acc"] = values[:, k]
         return out
 
-    def _poses(self, scene: _Scene, rec: _Record) -> dict[str, np.ndarray]:
-        """World poses [x y z qw qx qy qz] of the qpos0 bodies displaced by their motion from equilibrium."""
+    def _poses(self, scene: _Scene, qpos_rows: np.ndarray) -> dict[str, np.ndarray]:
+        """World poses [x y z qw qx qy qz] of the qpos0 bodies displaced by their motion from equilibrium, one
+        row per row of ``qpos_rows``."""
         model, layout = scene.model, scene.layout
         names = POSE_BODIES + (("road",) if self.rig == "drive" else ())
         ids = [model.body(b).id for b in names]
         data = mujoco.MjData(model)
-        poses = np.empty((len(names), rec.qpos.shape[0], 7))
+        poses = np.empty((len(names), qpos_rows.shape[0], 7))
         free = layout.free_dofs  # hinge and slide joints only: qpos and dof addresses coincide
-        for i, qpos in enumerate(rec.qpos):
+        for i, qpos in enumerate(qpos_rows):
             data.qpos[:] = qpos
             data.qpos[free] = model.qpos0[free] + qpos[free] - scene.qpos_eq[free]
             mujoco.mj_kinematics(model, data)
@@ -681,3 +682,7 @@ class FullTruckStepper:
         rec.take(data, 0)
         roads = _rig_road_heights(self.inputs, np.array([self._k]) / (1.0 / self.period))  # as t_out = k/rate
         return {name: float(v[0]) for name, v in self.truck._signals(self.scene, rec, roads).items()}
+
+    def poses(self) -> dict[str, np.ndarray]:
+        """World pose [x, y, z, qw, qx, qy, qz] of each body of the batch run's poses at the present time."""
+        return {name: pose[0] for name, pose in self.truck._poses(self.scene, self.data.qpos[None]).items()}

@@ -256,13 +256,20 @@ class TruckStepper:
                                  f"{list(self.actuators)})")  # fmt: skip
         self.core.step({ACTUATORS[k]: v for k, v in (action or {}).items()}, n * self.steps)
 
-    def signals(self) -> dict[str, float]:
-        """Every signal of ``SIGNALS`` (units there) at the present time."""
+    def _now(self) -> Trajectory:
+        """The present state as a one-sample trajectory."""
         system = self.truck.system
         u = self.core.input_values()
         x = self.core.state
         y = system.output_values(x, u)
         t = np.array([self.core.time])
-        tr = Trajectory(t, x[None], y[None], u[None], 0.0, 0, 0, self.dt, system.state_names, system.outputs,
-                        system.inputs)  # fmt: skip
-        return {name: float(v[0]) for name, v in self.truck.result(tr, self.dt).signals.items()}
+        return Trajectory(t, x[None], y[None], u[None], 0.0, 0, 0, self.dt, system.state_names, system.outputs,
+                          system.inputs)  # fmt: skip
+
+    def signals(self) -> dict[str, float]:
+        """Every signal of ``SIGNALS`` (units there) at the present time."""
+        return {name: float(v[0]) for name, v in self.truck.result(self._now(), self.dt).signals.items()}
+
+    def poses(self) -> dict[str, np.ndarray]:
+        """World pose [x, y, z, qw, qx, qy, qz] of each body of the batch run's poses at the present time."""
+        return {name: pose[0] for name, pose in self.truck._poses(self._now()).items()}
