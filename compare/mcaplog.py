@@ -108,6 +108,29 @@ def _json(value: object) -> object:
     return value
 
 
+def scene_entities(
+    model: mujoco.MjModel,
+    machine: str,
+    model_name: str,
+    frames: Sequence[tuple[str, int]],
+    t_ns: int,
+    offset_y: float = 0.0,
+    world: mujoco.MjModel | None = None,
+) -> list[dict]:
+    """The ``/scene`` entities of one model (``model_name``) of ``machine``: each (frame, MuJoCo body id) of
+    ``frames`` drawn in the model's colour, its text label and the terrain of ``world`` shifted by ``offset_y``
+    (m; see :meth:`RunLog.write_scene`)."""
+    tags = {"model": model_name, "machine": machine}
+    rgba = foxglove.MODEL_RGBA.get(model_name)
+    entities = [foxglove.body_entity(model, body, t_ns, frame, tags, rgba) for frame, body in frames]
+    words = foxglove.MODEL_LABELS.get(model_name, model_name)
+    height = 0.5 * float(model.stat.extent)
+    entities.append(foxglove.label_entity(t_ns, frames[0][0], f"{model_name}/label", words, height, rgba or (1, 1, 1, 1)))
+    terrain = foxglove.terrain_primitives(world, (0.0, offset_y, 0.0))
+    entities.append(foxglove.scene_entity(t_ns, WORLD_FRAME, f"{model_name}/terrain", terrain, tags))
+    return entities
+
+
 class RunLog:
     """An MCAP log of one comparison run of ``machine``, whose ``signals`` and ``inputs`` (name -> description
     with unit) it accepts; use as a context manager.
@@ -232,16 +255,8 @@ class RunLog:
             bodies.append((f"{result.model}/{name}", body, poses + np.array([0, offset_y, 0, 0, 0, 0, 0])))
         if not bodies or not times:
             return
-        tags = {"model": result.model, "machine": self.machine}
-        rgba = foxglove.MODEL_RGBA.get(result.model)
-        entities = [foxglove.body_entity(model, body, times[0], frame, tags, rgba) for frame, body, _ in bodies]
-        words = foxglove.MODEL_LABELS.get(result.model, result.model)
-        height = 0.5 * float(model.stat.extent)
-        entities.append(
-            foxglove.label_entity(times[0], bodies[0][0], f"{result.model}/label", words, height, rgba or (1, 1, 1, 1))
-        )
-        terrain = foxglove.terrain_primitives(world, (0.0, offset_y, 0.0))
-        entities.append(foxglove.scene_entity(times[0], WORLD_FRAME, f"{result.model}/terrain", terrain, tags))
+        frames = [(frame, body) for frame, body, _ in bodies]
+        entities = scene_entities(model, self.machine, result.model, frames, times[0], offset_y, world)
         scene = self._channel(SCENE_TOPIC, foxglove.SCENE_UPDATE_SCHEMA)
         self._add(scene, times[0], json.dumps(foxglove.scene_update(entities)))
         tf = self._channel(TF_TOPIC, foxglove.FRAME_TRANSFORMS_SCHEMA)
