@@ -1,4 +1,4 @@
-"""The ``bondbench`` command: run, validate, bench, scenarios, inspect, check.
+"""The ``bondbench`` command: run, validate, bench, scenarios, inspect, check, drive.
 
 Every user error ends in one line on stderr and exit code 2; a failed validation or check exits 1; success 0.
 Machine names and each machine's own ``run`` options come from the registry.
@@ -51,6 +51,17 @@ def _existing(path: str) -> Path:
     if "/" not in path and builtin_scene.is_file():
         return builtin_scene
     raise argparse.ArgumentTypeError(f"{path}: no such file (nor a built-in model folder)")
+
+
+def _port(text: str) -> int:
+    """A TCP port number, 0 (any free port) to 65535."""
+    try:
+        port = int(text)
+    except ValueError:
+        port = -1
+    if not 0 <= port <= 65535:
+        raise argparse.ArgumentTypeError(f"{text}: not a port number (0..65535)")
+    return port
 
 
 def _version() -> str:
@@ -142,6 +153,18 @@ def build_parser() -> argparse.ArgumentParser:
     sweep_p.add_argument("--yes", action="store_true", help="run more than 1000 variants")
     sweep_p.add_argument("--logs", action="store_true", help="write one MCAP log per variant (OUT/logs)")
     sweep_p.add_argument("--no-plots", action="store_true", help="skip the summary plots")
+
+    drivable = [n for n, m in machines().items() if m.drive is not None]
+    drive_p = sub.add_parser("drive", help="drive one model in real time from the keyboard or a script, recorded to "
+                             "MCAP and shown live in Foxglove")  # fmt: skip
+    drive_p.add_argument("machine", choices=drivable, metavar="MACHINE", help=f"one of {', '.join(drivable)}")
+    drive_p.add_argument("--model", choices=list(MODELS), default="reduced", help="default reduced")
+    drive_p.add_argument("--input", default="keyboard", metavar="keyboard|FILE",
+                         help="the keyboard (default) or a JSON-lines script (README: Drive it live)")  # fmt: skip
+    drive_p.add_argument("--out", type=Path, default=Path("drive.mcap"), help="MCAP file to write (default drive.mcap)")
+    drive_p.add_argument("--port", type=_port, default=8765, help="live view's WebSocket port (default 8765; 0: any)")
+    drive_p.add_argument("--no-live", action="store_true", help="no live view (the log only)")
+    drive_p.add_argument("--force", action="store_true", help="write --out over an existing file that is not a log")
 
     check = sub.add_parser("check", help="check an MJCF against a machine's contract (mjcf/<machine>/README.md)")
     check.add_argument("file", type=Path, help="scene MJCF (includes the machine; has the floor)")
@@ -282,6 +305,36 @@ def cmd_render(args: argparse.Namespace) -> int:
     count = render.render(track, args.out, fps=args.fps, size=(width, height), seconds=args.seconds)
     print(f"wrote {args.out} ({count} frames, {count / args.fps:.1f} s at {args.fps:g} fps)")
     return 0
+def cmd_drive(args: argparse.Namespace) -> int:
+    """A real-time session; exit 0 when it ran to its end, 130 when Ctrl-C stopped it (the log closed either way)."""
+    from . import drive, drive_input, live  # noqa: PLC0415 - the live server's package loads for this command only
+
+    machine = get(args.machine)
+    script = None if args.input == "keyboard" else Path(args.input)
+    check_output(args.out, [*machine.mjcf_files(None), *([script] if script else [])], args.force)
+    source = drive_input.Script(script, machine.drive()) if script else None
+    session = drive.prepare(machine, args.model)
+    view = None
+    if not args.no_live:
+        frames = [(f"{args.model}/{b}", session.model.body(b).id) for b in session.bodies]
+        view = live.LiveView(args.port, machine.name, args.model, machine.signals,
+                             {c.name: c.description for c in session.spec.controls}, session.model, frames,
+                             session.world)  # fmt: skip
+        print(f"live view: {view.url} (Foxglove: Open connection > Foxglove WebSocket)", flush=True)
+    print(f"driving the {args.model} {machine.name} at {1 / session.period:g} Hz from "
+          f"{script or 'the keyboard'}; recording {args.out}", flush=True)  # fmt: skip
+    try:
+        source = source or drive_input.Keyboard(session.spec)
+        outcome = drive.run(session, source, str(script or "keyboard"), args.out, view)
+    finally:
+        if view is not None:
+            view.close()
+    print(outcome.latency.text())
+    print(f"wrote {args.out} ({outcome.status}{': ' + outcome.error if outcome.error else ''}; "
+          f"{outcome.duration:.2f} s simulated in {outcome.wall:.2f} s)")  # fmt: skip
+    return 130 if outcome.status == "aborted" else 0
+
+
 def cmd_sweep(args: argparse.Namespace) -> int:
     """Run a sweep; exit 0 when every variant ran and passed its checks, 1 when one failed or missed one."""
     from .sweep import load
@@ -309,6 +362,7 @@ COMMANDS = {
     "inspect": inspect_cmd.run,
     "render": cmd_render,
     "sweep": cmd_sweep,
+    "drive": cmd_drive,
 }
 
 

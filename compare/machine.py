@@ -9,7 +9,7 @@ import argparse
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from bondbench.mjcf.errors import BondbenchError
 from bondbench.mjcf.names import Inputs, Signal
@@ -19,6 +19,9 @@ from .comfort import ComfortSpec
 from .plausibility import Plausibility
 from .results import Check, Outcome
 from .scenarios import Scenario, TableReader
+
+if TYPE_CHECKING:
+    from .drive_spec import DriveSpec
 
 Counts = dict[str, int]
 Figure = tuple[str, Path]  # (caption, PNG path)
@@ -94,6 +97,7 @@ class Machine:
     scenario_files: tuple[Path, ...] = field(default_factory=tuple)  # built-in scenario TOML files
     comfort: ComfortSpec | None = None  # ride-comfort measuring points (ISO 2631-1), checks and table labels
     variants: tuple[str, ...] = ()  # the reduced model's variants, the default first (empty: one reduced model)
+    drive: Callable[[], DriveSpec] | None = None  # what `bondbench drive` steers (None: it cannot be driven)
 
     @property
     def default_variant(self) -> str | None:

@@ -125,7 +125,9 @@ def scene_entities(
     entities = [foxglove.body_entity(model, body, t_ns, frame, tags, rgba) for frame, body in frames]
     words = foxglove.MODEL_LABELS.get(model_name, model_name)
     height = 0.5 * float(model.stat.extent)
-    entities.append(foxglove.label_entity(t_ns, frames[0][0], f"{model_name}/label", words, height, rgba or (1, 1, 1, 1)))
+    entities.append(
+        foxglove.label_entity(t_ns, frames[0][0], f"{model_name}/label", words, height, rgba or (1, 1, 1, 1))
+    )
     terrain = foxglove.terrain_primitives(world, (0.0, offset_y, 0.0))
     entities.append(foxglove.scene_entity(t_ns, WORLD_FRAME, f"{model_name}/terrain", terrain, tags))
     return entities

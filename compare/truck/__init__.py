@@ -5,7 +5,7 @@ from pathlib import Path
 from bondbench.mjcf.truck.names import INPUTS, SIGNALS
 
 from ..machine import Bench, Machine, Setting
-from . import options, runs
+from . import keys, options, runs
 from .analytic import analytic, report_notes
 from .comfort import SPEC as COMFORT
 from .figures import figures
@@ -58,4 +58,5 @@ MACHINE = Machine(
     foxglove_layout=HERE / "foxglove_layout.json",
     scenario_files=(HERE / "scenarios.toml",),
     comfort=COMFORT,
+    drive=keys.spec,
 )

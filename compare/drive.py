@@ -1,0 +1,309 @@
+"""``bondbench drive``: one model of a machine stepped in real time, paced to the wall clock one control period a
+tick, with the operator's commands from the keyboard or a script (:mod:`.drive_input`), recorded to an MCAP log
+as it goes (:mod:`.mcaplog`: ``/<model>/signals``, ``/inputs`` = the held commands, ``/tf``, ``/scene``,
+``/metrics``) and shown live (:mod:`.live`). What a machine offers is its :class:`~.drive_spec.DriveSpec`.
+
+Pacing: tick k starts at t0 + k P (P the stepper's period); the loop sleeps until then, reads the input, steps
+once and, every sample, reads the signals (the machine's default sample rate) and poses (:data:`TF_RATE_HZ`) and
+hands them to the recorder thread, which writes the log in slices of :data:`SLICE_SECONDS` and publishes the live
+view every :data:`PUBLISH_SECONDS`. A tick's latency is the time from its start to the end of its work; a tick
+whose work ends after its deadline (one period after its start) is an overrun, and the ticks after it run at
+once until the schedule is caught up (simulated time keeps to the wall clock on average).
+"""
+
+from __future__ import annotations
+
+import array
+import collections
+import ctypes
+import json
+import signal
+import sys
+import threading
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from bondbench.mjcf.errors import BondbenchError, SimulationError
+from bondbench.mjcf.files import compile_file
+from bondbench.mjcf.results import RunStats, SimResult
+
+from .drive_input import Source
+from .drive_spec import DriveSpec
+from .harness import TF_RATE_HZ, sha256, versions
+from .live import LiveView
+from .machine import Machine
+from .mcaplog import RunLog
+from .registry import builtin
+
+SLICE_SECONDS = 1.0  # s of simulated time per slice written to the log (what a killed session loses at most)
+PUBLISH_SECONDS = 0.02  # s of wall time between live-view updates
+SHOW_SECONDS = 0.1  # s of wall time between status lines
+BUDGET = 0.2  # the latency target: p99 under this share of the period, and no overrun
+
+
+class DriveError(BondbenchError):
+    """A session that cannot start or went wrong (the message says which and when)."""
+
+
+@dataclass(frozen=True)
+class Latency:
+    """Step latency of a session: ``n`` ticks of ``period`` s; median, p99 and max latency (s) from a tick's start
+    to the end of its work; ``overruns``, ticks that ended after their deadline (one period after the start)."""
+
+    period: float
+    n: int
+    median: float
+    p99: float
+    max: float
+    overruns: int
+
+    @classmethod
+    def of(cls, latencies: np.ndarray, period: float) -> Latency:
+        late = np.asarray(latencies, dtype=float)
+        if late.size == 0:
+            return cls(period, 0, 0.0, 0.0, 0.0, 0)
+        median, p99 = np.percentile(late, [50, 99])
+        return cls(period, int(late.size), float(median), float(p99), float(late.max()), int((late > period).sum()))
+
+    @property
+    def on_target(self) -> bool:
+        """p99 within :data:`BUDGET` of the period and no overrun."""
+        return self.p99 <= BUDGET * self.period and self.overruns == 0
+
+    def text(self) -> str:
+        """One line: the figures in ms and as shares of the period."""
+        ms = lambda s: f"{1e3 * s:.3f} ms"  # noqa: E731
+        share = lambda s: f"{100 * s / self.period:.0f}%"  # noqa: E731
+        return (f"step latency over {self.n} ticks of {1e3 * self.period:g} ms: median {ms(self.median)}, p99 "
+                f"{ms(self.p99)} ({share(self.p99)} of the period; target {100 * BUDGET:.0f}%), max "
+                f"{ms(self.max)} ({share(self.max)}), {self.overruns} overrun{'s' * (self.overruns != 1)}")  # fmt: skip
+
+
+@dataclass
+class Sample:
+    """What the loop hands the recorder: simulated time (s), signals, held commands, poses (or None)."""
+
+    t: float
+    signals: dict[str, float]
+    commands: dict[str, float]
+    poses: dict[str, np.ndarray] | None
+
+
+@dataclass
+class Outcome:
+    """How a session went: ``status`` complete or aborted, simulated and wall seconds, latency, the log."""
+
+    status: str
+    duration: float
+    wall: float
+    latency: Latency
+    log: Path | None
+    error: str = ""
+    metrics: dict = field(default_factory=dict)
+
+
+def fewer_timer_slack() -> None:
+    """Ask Linux to wake this thread's sleeps within 1 us (the default slack of 50 us is a fifth of a 1 kHz budget);
+    nothing elsewhere."""
+    if sys.platform.startswith("linux"):
+        try:
+            ctypes.CDLL(None).prctl(29, 1, 0, 0, 0)  # PR_SET_TIMERSLACK, 1 ns
+        except (OSError, AttributeError):
+            pass
+
+
+def sleep_until(target: float) -> None:
+    """Sleep until ``time.perf_counter()`` reaches ``target`` (s)."""
+    delay = target - time.perf_counter()
+    if delay > 0:
+        time.sleep(delay)
+
+
+class Recorder:
+    """The log writer and live publisher, on a thread of its own so that the pacing loop only queues samples."""
+
+    def __init__(self, log: RunLog | None, live: LiveView | None, model_name: str, model: mujoco.MjModel,
+                 world: mujoco.MjModel | None) -> None:  # fmt: skip
+        self.log, self.live, self.model_name, self.model, self.world = log, live, model_name, model, world
+        self.error: BaseException | None = None
+        self._queue: collections.deque[Sample] = collections.deque()
+        self._slice: list[Sample] = []
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name="bondbench-recorder", daemon=True)
+        self._thread.start()
+
+    def put(self, sample: Sample) -> None:
+        self._queue.append(sample)
+
+    def close(self) -> None:
+        """Write what is queued and stop; re-raises an error the thread met."""
+        self._stop.set()
+        self._thread.join()
+        if self.error is not None:
+            raise self.error
+
+    def _run(self) -> None:
+        try:
+            while not self._stop.wait(PUBLISH_SECONDS):
+                self._drain(final=False)
+            self._drain(final=True)
+        except BaseException as err:  # noqa: BLE001 - handed to the loop, which stops the session with it
+            self.error = err
+
+    def _drain(self, final: bool) -> None:
+        while self._queue:
+            sample = self._queue.popleft()
+            if self.live is not None:
+                self.live.publish(sample.t, sample.signals, sample.commands)
+                if sample.poses is not None:
+                    self.live.publish_poses(sample.t, sample.poses)
+            self._slice.append(sample)
+        if self._slice and (final or self._slice[-1].t - self._slice[0].t >= SLICE_SECONDS):
+            self._write(self._slice)
+            self._slice = []
+            if self.live is not None:
+                self.live.scene_wanted = True  # once a second, for clients that missed it
+
+    def _write(self, samples: list[Sample]) -> None:
+        if self.log is None:
+            return
+        stats = RunStats(0.0, 0, 0, "", 0.0)
+        t = np.array([s.t for s in samples])
+        signals = {name: np.array([s.signals[name] for s in samples]) for name in samples[0].signals}
+        self.log.write_signals(SimResult(self.model_name, t, signals, stats))
+        self.log.write_inputs(t, {name: np.array([s.commands[name] for s in samples]) for name in samples[0].commands})
+        posed = [s for s in samples if s.poses is not None]
+        if posed:
+            poses = {b: np.array([s.poses[b] for s in posed]) for b in posed[0].poses}
+            self.log.write_scene(self.model, SimResult(self.model_name, np.array([s.t for s in posed]), {}, stats,
+                                                       poses), world=self.world)  # fmt: skip
+
+
+@dataclass
+class Session:
+    """Everything a drive session runs on, built before the clock starts (see :func:`prepare`)."""
+
+    machine: Machine
+    spec: DriveSpec
+    model_name: str
+    stepper: object
+    period: float
+    sample_every: int  # ticks per logged sample
+    pose_every: int  # ticks per logged pose
+    model: mujoco.MjModel
+    world: mujoco.MjModel | None
+    bodies: list[str]
+
+
+def prepare(machine: Machine, model_name: str) -> Session:
+    """The session's stepper (reset), its rates and the drawn scene; a machine that cannot be driven raises."""
+    if machine.drive is None:
+        raise DriveError(f"drive: {machine.name} cannot be driven (it has no key map)")
+    spec = machine.drive()
+    stepper, period = spec.stepper(model_name)
+    stepper.reset()
+    scenario = builtin()[spec.scenario]
+    model = compile_file(machine.model_file(None))
+    world = machine.world(scenario, None) if machine.world else None
+    bodies = [b for b in stepper.poses() if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, b) >= 0]
+    sample_every = max(1, round(1.0 / (machine.default_sample_rate * period)))
+    pose_every = sample_every * max(1, round(machine.default_sample_rate / TF_RATE_HZ))
+    return Session(machine, spec, model_name, stepper, period, sample_every, pose_every, model, world, bodies)
+
+
+def metadata(session: Session, source: str) -> dict[str, dict[str, str]]:
+    """The log's metadata records: the scenario the session starts from, the session itself, MJCF and versions."""
+    scenario = builtin()[session.spec.scenario]
+    return {
+        "scenario": {k: json.dumps(v) if not isinstance(v, str) else v for k, v in asdict(scenario).items()},
+        "drive": {"model": session.model_name, "period_s": repr(session.period), "input": source},
+        "mjcf": sha256(session.machine.mjcf_files(None)),
+        "versions": versions(),
+    }
+
+
+def run(session: Session, source: Source, source_name: str, out: Path | None, live: LiveView | None) -> Outcome:
+    """Drive ``session`` from ``source`` until it finishes (complete) or Ctrl-C / an error stops it (aborted); the
+    log is closed either way, with the latency statistics in ``/metrics``. An error is re-raised after that."""
+    machine, spec, stepper, period = session.machine, session.spec, session.stepper, session.period
+    controls = {c.name: c.description for c in spec.controls}
+    log = RunLog(out, machine.name, machine.signals, controls, metadata(session, source_name)) if out else None
+    recorder = Recorder(log, live, session.model_name, session.model, session.world)
+    to_action = spec.action or dict
+    commands = spec.neutral()
+    action = to_action(commands)
+    drawn = session.bodies
+
+    def sample(poses: bool) -> Sample:
+        now = stepper.poses() if poses else None
+        return Sample(stepper.time, stepper.signals(), dict(commands), {b: now[b] for b in drawn} if now else None)
+
+    latencies = array.array("d")
+    status, error, failure = "complete", "", None
+    show_every = max(1, round(SHOW_SECONDS / period))
+    slowest = 0.0
+    previous_interval = sys.getswitchinterval()
+    sys.setswitchinterval(min(previous_interval, period / 10))  # the loop gets the interpreter back within 10% of P
+    fewer_timer_slack()
+    recorder.put(sample(True))
+    start = time.perf_counter() + period
+    k = 0
+    try:
+        while True:
+            target = start + k * period
+            sleep_until(target)
+            new = source.poll(stepper.time)
+            if new is not None:
+                commands = new
+                action = to_action(commands)
+            if source.finished(stepper.time):
+                break
+            stepper.step(action, 1)
+            k += 1
+            if k % session.sample_every == 0:
+                recorder.put(sample(k % session.pose_every == 0))
+                if recorder.error is not None:
+                    raise recorder.error
+            late = time.perf_counter() - target
+            latencies.append(late)
+            slowest = max(slowest, late)
+            if k % show_every == 0:
+                source.show(stepper.time, commands, f"latency max {1e3 * slowest:.2f} ms")
+                slowest = 0.0
+    except KeyboardInterrupt:
+        status, error = "aborted", f"interrupted (Ctrl-C) at t = {stepper.time:.3f} s"
+    except (BondbenchError, SimulationError) as err:
+        status, error, failure = "aborted", f"at t = {stepper.time:.3f} s: {err}", err
+    finally:
+        previous_sigint = signal.signal(signal.SIGINT, signal.SIG_IGN)  # the log is closed whatever is pressed now
+        sys.setswitchinterval(previous_interval)
+        wall = time.perf_counter() - start + period
+        try:
+            source.close()
+            if k % session.sample_every:
+                recorder.put(sample(True))
+            recorder.close()
+        except BondbenchError as err:
+            status, error, failure = "aborted", f"at t = {stepper.time:.3f} s: {err}", failure or err
+        latency = Latency.of(np.frombuffer(latencies, dtype=float), period)
+        metrics = {
+            "drive": {"machine": machine.name, "model": session.model_name, "status": status, "input": source_name,
+                      "duration_s": stepper.time, "wall_s": wall, "period_s": period, "rate_hz": 1.0 / period},
+            "latency": {**asdict(latency), "budget": BUDGET, "on_target": latency.on_target,
+                        "unit": "s (latencies from a tick's start to the end of its work)"},
+        }  # fmt: skip
+        if error:
+            metrics["drive"]["error"] = error
+        if live is not None:
+            live.publish_metrics(metrics, stepper.time)
+        if log is not None:
+            log.write_metrics(metrics)
+            log.close(DriveError(error) if error else None)
+        signal.signal(signal.SIGINT, previous_sigint)
+    if failure is not None:
+        raise DriveError(f"drive {machine.name} ({session.model_name}) stopped {error}") from None
+    return Outcome(status, stepper.time, wall, latency, out, error, metrics)

@@ -1,0 +1,224 @@
+"""``bondbench drive``: scripted sessions paced in real time, their logs and latency statistics, the live view
+(a WebSocket client), and bad input. Drives the truck (its steppers and key map; see compare/truck/keys.py)."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from websockets.sync.client import connect
+
+from bondbench.compare import drive
+from bondbench.compare.cli import main
+from bondbench.compare.drive_input import DriveInputError, Script
+from bondbench.compare.inspect import read_log
+from bondbench.compare.registry import get
+
+MACHINE = "truck"
+SUBPROTOCOL = "foxglove.sdk.v1"  # the Foxglove SDK's WebSocket protocol
+
+
+def _script(path: Path, lines: list[dict]) -> Path:
+    path.write_text("".join(json.dumps(line) + "\n" for line in lines), encoding="utf-8")
+    return path
+
+
+def _spec():
+    return get(MACHINE).drive()
+
+
+def _force() -> float:
+    """Half the range of the rear-left force command (N)."""
+    return 0.5 * _spec().controls[0].high
+
+
+def test_latency_statistics_of_known_latencies():
+    period = 1e-3
+    late = np.array([0.1, 0.2, 0.3, 0.4, 1.5, 0.2, 0.2, 2.5, 0.3, 0.3]) * period
+    stats = drive.Latency.of(late, period)
+    assert stats.n == 10 and stats.overruns == 2  # the two ticks past their deadline
+    assert stats.median == pytest.approx(0.3 * period) and stats.max == pytest.approx(2.5 * period)
+    assert stats.p99 == pytest.approx(np.percentile(late, 99)) and not stats.on_target
+    assert drive.Latency.of(np.full(5, 0.1 * period), period).on_target
+
+
+def test_scripted_session_log_matches_an_unpaced_replay(tmp_path, capsys):
+    """A 1.2 s session: the log holds every sample with the held commands, /metrics the latency of every tick,
+    and the signals are those of the same stepper run off the clock with the same commands."""
+    force = _force()
+    lines = [{"t": 0.0}, {"t": 0.4, "susp_act_rl": force, "susp_act_rr": -force}, {"t": 1.2}]
+    out = tmp_path / "s.mcap"
+    assert main(["drive", MACHINE, "--input", str(_script(tmp_path / "s.jsonl", lines)), "--out", str(out),
+                 "--no-live"]) == 0  # fmt: skip
+    printed = capsys.readouterr().out
+    assert "step latency over 1200 ticks of 1 ms" in printed and "complete" in printed
+    log = read_log(out)
+    assert log.status == "complete" and not log.truncated
+    metrics = log.rows["/metrics"][0]
+    assert metrics["drive"]["status"] == "complete" and metrics["drive"]["duration_s"] == pytest.approx(1.2)
+    latency = metrics["latency"]
+    assert latency["n"] == 1200 and latency["period"] == pytest.approx(1e-3)
+    assert 0 < latency["median"] <= latency["p99"] <= latency["max"] and 0 <= latency["overruns"] <= 1200
+    signals, inputs = log.signals("reduced"), log.rows["/inputs"]
+    rate = get(MACHINE).default_sample_rate
+    np.testing.assert_allclose(signals["t"], np.arange(round(1.2 * rate) + 1) / rate, atol=1e-12)
+    held = np.array([row["susp_act_rl"] for row in inputs])
+    t_in = np.array([row["t"] for row in inputs])
+    assert (held[t_in < 0.4 - 1e-9] == 0).all() and (held[t_in > 0.4] == force).all()
+    assert log.channels["/tf"].count >= 1.2 * 50 and log.channels["/scene"].count >= 1
+
+    stepper, period = _spec().stepper("reduced")
+    stepper.reset()
+    every = round(1 / (rate * period))
+    replay = {name: [value] for name, value in stepper.signals().items()}
+    for k in range(1, 1201):
+        t = (k - 1) * period
+        action = {"susp_act_rl": force, "susp_act_rr": -force} if t >= 0.4 - 1e-12 else {}
+        stepper.step(action or {"susp_act_rl": 0.0, "susp_act_rr": 0.0}, 1)
+        if k % every == 0:
+            for name, value in stepper.signals().items():
+                replay[name].append(value)
+    for name in ("base_roll", "susp_defl_rl", "susp_defl_rr", "susp_force_rl"):
+        np.testing.assert_array_equal(signals[name], np.array(replay[name]), err_msg=name)
+    # the forces push the rear left up and the rear right down: the two deflections part, in opposite signs
+    end = signals["susp_defl_rl"][-1] - signals["susp_defl_rl"][0], signals["susp_defl_rr"][-1] - signals[
+        "susp_defl_rr"][0]  # fmt: skip
+    assert end[0] * end[1] < 0
+
+
+def test_live_view_serves_signals_and_tf(tmp_path):
+    """A WebSocket client connected during a scripted session gets the advertised channels, signal samples
+    (every signal, simulated time) and /tf frames of the model's bodies."""
+    script = _script(tmp_path / "live.jsonl", [{"t": 0.0}, {"t": 3.0}])
+    proc = subprocess.Popen([sys.executable, "-m", "bondbench.compare.cli", "drive", MACHINE, "--input", str(script),
+                             "--out", str(tmp_path / "live.mcap"), "--port", "0"], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)  # fmt: skip
+    try:
+        url = None
+        for line in proc.stdout:
+            found = re.search(r"live view: (ws://\S+)", line)
+            if found:
+                url = found.group(1)
+                break
+        assert url, proc.stderr.read()
+        got: dict[str, list[dict]] = {}
+        with connect(url, subprotocols=[SUBPROTOCOL], open_timeout=10) as ws:
+            channels = {}
+            while not channels:
+                message = json.loads(ws.recv(timeout=10))
+                if message["op"] == "advertise":
+                    channels = {c["id"]: c["topic"] for c in message["channels"]}
+            subscribe = [{"id": i, "channelId": i} for i in channels]
+            ws.send(json.dumps({"op": "subscribe", "subscriptions": subscribe}))
+            deadline = time.monotonic() + 1.0
+            while time.monotonic() < deadline:
+                data = ws.recv(timeout=5)
+                if isinstance(data, bytes) and data[0] == 1:  # message data: opcode, subscription, log time
+                    sub = int.from_bytes(data[1:5], "little")
+                    got.setdefault(channels[sub], []).append(json.loads(data[13:]))
+        assert set(channels.values()) >= {"/reduced/signals", "/inputs", "/tf", "/scene"}
+        samples = got["/reduced/signals"]
+        assert len(samples) > 10 and set(get(MACHINE).signal_names) <= set(samples[-1])
+        times = [s["t"] for s in samples]
+        assert times == sorted(times) and 0 < times[-1] <= 3.0
+        frames = {t["child_frame_id"] for m in got["/tf"] for t in m["transforms"]}
+        assert "reduced/base" in frames and all(t["parent_frame_id"] == "world" for t in got["/tf"][0]["transforms"])
+        assert proc.wait(timeout=30) == 0
+    finally:
+        proc.kill()
+        proc.wait()
+
+
+def test_bad_script_line_is_named(tmp_path, capsys):
+    script = tmp_path / "bad.jsonl"
+    script.write_text('{"t": 0, "susp_act_rl": 0}\n{"t": 0.5, "steer": 0.1}\n', encoding="utf-8")
+    assert main(["drive", MACHINE, "--input", str(script), "--out", str(tmp_path / "o.mcap"), "--no-live"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and f"{script}:2: unknown command 'steer'" in err
+    assert not (tmp_path / "o.mcap").exists()
+
+
+@pytest.mark.parametrize(
+    ("text", "words"),
+    [
+        ('{"t": 0}\nnot json\n', ":2: not JSON"),
+        ('{"t": 1}\n{"t": 0.5}\n', ":2: t = 0.5 s is before"),
+        ('{"susp_act_rl": 1}\n', ':1: needs "t"'),
+        ('{"t": 0, "susp_act_rl": 1e12}\n', ":1: susp_act_rl = 1e+12 N is outside its range"),
+        ('{"t": 0, "susp_act_rl": "x"}\n', ":1: susp_act_rl must be a finite number"),
+    ],
+)
+def test_script_errors(tmp_path, text, words):
+    path = tmp_path / "s.jsonl"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(DriveInputError, match=re.escape(words)):
+        Script(path, _spec())
+
+
+def test_script_holds_commands_until_changed(tmp_path):
+    force = _force()
+    path = _script(tmp_path / "s.jsonl", [{"t": 0.5, "susp_act_rl": force}, {"t": 1.0, "susp_act_rr": force}])
+    script = Script(path, _spec())
+    assert script.poll(0.0) is None and not script.finished(0.9)
+    assert script.poll(0.5) == {"susp_act_rl": force, "susp_act_rr": 0.0}
+    assert script.poll(0.7) is None
+    assert script.poll(1.0) == {"susp_act_rl": force, "susp_act_rr": force} and script.finished(1.0)
+
+
+def test_port_in_use_is_one_line(tmp_path, capsys):
+    script = _script(tmp_path / "s.jsonl", [{"t": 0.0}, {"t": 0.1}])
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        assert main(["drive", MACHINE, "--input", str(script), "--out", str(tmp_path / "o.mcap"),
+                     "--port", str(port)]) == 2  # fmt: skip
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and f"port {port}" in err and "--port N" in err and "--no-live" in err
+
+
+def test_keyboard_needs_a_terminal(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(sys, "stdin", open(os.devnull))  # noqa: SIM115 - closed with the test's process
+    assert main(["drive", MACHINE, "--out", str(tmp_path / "o.mcap"), "--no-live"]) == 2
+    assert "needs a terminal" in capsys.readouterr().err and not (tmp_path / "o.mcap").exists()
+
+
+def test_foreign_out_file_is_not_overwritten(tmp_path, capsys):
+    out = tmp_path / "notes.mcap"
+    out.write_text("mine", encoding="utf-8")
+    script = _script(tmp_path / "s.jsonl", [{"t": 0.0}, {"t": 0.1}])
+    assert main(["drive", MACHINE, "--input", str(script), "--out", str(out), "--no-live"]) == 2
+    assert out.read_text(encoding="utf-8") == "mine" and "refusing" in capsys.readouterr().err
+
+
+def test_ctrl_c_aborts_with_the_log_closed(tmp_path):
+    script = _script(tmp_path / "long.jsonl", [{"t": 0.0}, {"t": 60.0}])
+    out = tmp_path / "abort.mcap"
+    proc = subprocess.Popen([sys.executable, "-m", "bondbench.compare.cli", "drive", MACHINE, "--input", str(script),
+                             "--out", str(out), "--no-live"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)  # fmt: skip
+    try:
+        for line in proc.stdout:
+            if line.startswith("driving"):
+                break
+        time.sleep(1.0)
+        proc.send_signal(signal.SIGINT)
+        rest, err = proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, err
+    assert "aborted" in rest and "interrupted (Ctrl-C)" in rest
+    log = read_log(out)
+    assert not log.truncated and log.status.startswith("aborted") and "Ctrl-C" in log.status
+    metrics = log.rows["/metrics"][0]
+    assert metrics["drive"]["status"] == "aborted" and 0 < metrics["drive"]["duration_s"] < 60
+    assert metrics["latency"]["n"] > 0 and len(log.signals("reduced")["t"]) > 1
