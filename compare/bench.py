@@ -211,6 +211,8 @@ def add_parser(sub: argparse._SubParsersAction, mjcf_type=Path, variants: list[s
     p.add_argument("--markdown", action="store_true", help="print the frontier as Markdown tables (for the README)")
     if variants:
         p.add_argument("--reduced", choices=variants, help="reduced model variant (default: each machine's own)")
+    p.add_argument("--drive", action="store_true", help="the real-time targets of `bondbench drive` instead: paced "
+                   "sessions of --duration s (default 60) and the reduced env step (compare/drive_bench.py)")  # fmt: skip
 
 
 def run(args: argparse.Namespace) -> int:

@@ -215,6 +215,10 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
+    if args.drive:
+        from .drive_bench import bench  # noqa: PLC0415 - the live server's package loads for this bench only
+
+        return bench(args)
     chosen = args.machine or list(machines())
     if args.mjcf is not None and (len(chosen) != 1 or chosen[0] not in _swappable()):
         raise UsageError(f"--mjcf swaps one machine's model: use it with --machine ({', '.join(_swappable())})")
@@ -307,7 +311,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     return 0
 def cmd_drive(args: argparse.Namespace) -> int:
     """A real-time session; exit 0 when it ran to its end, 130 when Ctrl-C stopped it (the log closed either way)."""
-    from . import drive, drive_input, live  # noqa: PLC0415 - the live server's package loads for this command only
+    from . import drive, drive_input  # noqa: PLC0415 - the live server's package loads for this command only
 
     machine = get(args.machine)
     script = None if args.input == "keyboard" else Path(args.input)
@@ -316,10 +320,7 @@ def cmd_drive(args: argparse.Namespace) -> int:
     session = drive.prepare(machine, args.model)
     view = None
     if not args.no_live:
-        frames = [(f"{args.model}/{b}", session.model.body(b).id) for b in session.bodies]
-        view = live.LiveView(args.port, machine.name, args.model, machine.signals,
-                             {c.name: c.description for c in session.spec.controls}, session.model, frames,
-                             session.world)  # fmt: skip
+        view = drive.live_view(session, args.port)
         print(f"live view: {view.url} (Foxglove: Open connection > Foxglove WebSocket)", flush=True)
     print(f"driving the {args.model} {machine.name} at {1 / session.period:g} Hz from "
           f"{script or 'the keyboard'}; recording {args.out}", flush=True)  # fmt: skip

@@ -215,6 +215,14 @@ def prepare(machine: Machine, model_name: str) -> Session:
     return Session(machine, spec, model_name, stepper, period, sample_every, pose_every, model, world, bodies)
 
 
+def live_view(session: Session, port: int) -> LiveView:
+    """The session's live view on ``port`` (0: any free port); a port in use raises :class:`~.live.LiveError`."""
+    frames = [(f"{session.model_name}/{b}", session.model.body(b).id) for b in session.bodies]
+    controls = {c.name: c.description for c in session.spec.controls}
+    return LiveView(port, session.machine.name, session.model_name, session.machine.signals, controls, session.model,
+                    frames, session.world)  # fmt: skip
+
+
 def metadata(session: Session, source: str) -> dict[str, dict[str, str]]:
     """The log's metadata records: the scenario the session starts from, the session itself, MJCF and versions."""
     scenario = builtin()[session.spec.scenario]

@@ -222,3 +222,23 @@ def test_ctrl_c_aborts_with_the_log_closed(tmp_path):
     metrics = log.rows["/metrics"][0]
     assert metrics["drive"]["status"] == "aborted" and 0 < metrics["drive"]["duration_s"] < 60
     assert metrics["latency"]["n"] > 0 and len(log.signals("reduced")["t"]) > 1
+
+
+@pytest.mark.filterwarnings("ignore:.*DISPLAY")  # glfw, imported by the viewer, finds no display here
+def test_viewer_physics_is_the_steppers_data():
+    """dm_control's viewer runtime (no window) steps the full-model environment and sees the stepper's own data."""
+    from dm_control.viewer import runtime
+
+    from bondbench.compare import suite
+    from bondbench.compare.drive_viewer import ViewerEnvironment
+
+    env = ViewerEnvironment(suite.load(MACHINE, "active_rear_suspension", "fullbody"))
+    viewer = runtime.Runtime(env)
+    assert viewer._start()
+    for _ in range(3):
+        viewer.tick(0.01, False)
+    stepper = env.env.physics
+    assert viewer.get_time() == stepper.data.time > 0 and env.physics.data.ptr is stepper.data
+    np.testing.assert_array_equal(env.physics.data.qpos, stepper.data.qpos)
+    env.reset()  # the stepper makes a new MjData: the viewer's physics follows it
+    assert env.physics.data.ptr is stepper.data and env.physics.data.time == 0
