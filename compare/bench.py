@@ -212,7 +212,7 @@ def add_parser(sub: argparse._SubParsersAction, mjcf_type=Path, variants: list[s
     if variants:
         p.add_argument("--reduced", choices=variants, help="reduced model variant (default: each machine's own)")
     p.add_argument("--drive", action="store_true", help="the real-time targets of `bondbench drive` instead: paced "
-                   "sessions of --duration s (default 60) and the reduced env step (compare/drive_bench.py)")  # fmt: skip
+                   "sessions of --duration s (default 60) and the reduced env step")  # fmt: skip
 
 
 def run(args: argparse.Namespace) -> int:
