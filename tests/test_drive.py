@@ -207,12 +207,11 @@ def test_ctrl_c_aborts_with_the_log_closed(tmp_path):
                              "--out", str(out), "--no-live"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True)  # fmt: skip
     try:
-        for line in proc.stdout:
-            if line.startswith("driving"):
-                break
+        _started(proc)
         time.sleep(1.0)
         proc.send_signal(signal.SIGINT)
-        rest, err = proc.communicate(timeout=30)
+        proc.wait(timeout=30)
+        rest, err = proc.stdout.read(), proc.stderr.read()
     finally:
         proc.kill()
     assert proc.returncode == 130, err
@@ -242,3 +241,61 @@ def test_viewer_physics_is_the_steppers_data():
     np.testing.assert_array_equal(env.physics.data.qpos, stepper.data.qpos)
     env.reset()  # the stepper makes a new MjData: the viewer's physics follows it
     assert env.physics.data.ptr is stepper.data and env.physics.data.time == 0
+
+
+def _started(proc: subprocess.Popen) -> None:
+    """Read the session's output up to the line saying it drives (the clock starts then)."""
+    for line in proc.stdout:
+        if line.startswith("driving"):
+            return
+    raise AssertionError(proc.stderr.read())
+
+
+def test_killed_session_leaves_a_readable_part(tmp_path):
+    script = _script(tmp_path / "long.jsonl", [{"t": 0.0}, {"t": 60.0}])
+    out = tmp_path / "killed.mcap"
+    proc = subprocess.Popen([sys.executable, "-m", "bondbench.compare.cli", "drive", MACHINE, "--input", str(script),
+                             "--out", str(out), "--no-live"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)  # fmt: skip
+    try:
+        _started(proc)
+        time.sleep(2.5)
+        proc.kill()
+        proc.communicate(timeout=30)
+    finally:
+        proc.kill()
+    assert not out.exists()
+    log = read_log(out.with_name(out.name + ".part"))
+    assert log.truncated and log.status.startswith("unknown")
+    t = log.signals("reduced")["t"]
+    assert t[-1] >= 1.0 and (np.diff(t) > 0).all()  # at least the first one-second slice, in order
+
+
+def test_keyboard_session_in_a_terminal(tmp_path):
+    """Keys typed into a pseudo-terminal move the commands by their steps; q ends the session (complete)."""
+    import pty
+
+    out = tmp_path / "keys.mcap"
+    leader, follower = pty.openpty()
+    proc = subprocess.Popen([sys.executable, "-m", "bondbench.compare.cli", "drive", MACHINE, "--out", str(out),
+                             "--no-live"], stdin=follower, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)  # fmt: skip
+    try:
+        _started(proc)
+        time.sleep(0.5)
+        os.write(leader, b"wwi")  # rear left up two steps, rear right up one
+        time.sleep(0.5)
+        os.write(leader, b"q")
+        proc.wait(timeout=30)
+        rest, err = proc.stdout.read(), proc.stderr.read()  # the same buffered reader as _started's
+    finally:
+        proc.kill()
+        os.close(leader)
+        os.close(follower)
+    assert proc.returncode == 0, err
+    assert "keys:" in rest and "end the session" in rest
+    log = read_log(out)
+    assert log.status == "complete"
+    step = _spec().controls[0].step
+    last = log.rows["/inputs"][-1]
+    assert last["susp_act_rl"] == pytest.approx(2 * step) and last["susp_act_rr"] == pytest.approx(step)
