@@ -7,8 +7,9 @@ Pacing: tick k starts at t0 + k P (P the stepper's period); the loop sleeps unti
 once and, every sample, reads the signals (the machine's default sample rate) and poses (:data:`TF_RATE_HZ`) and
 hands them to the recorder thread, which writes the log in slices of :data:`SLICE_SECONDS` and publishes the live
 view every :data:`PUBLISH_SECONDS`. A tick's latency is the time from its start to the end of its work; a tick
-whose work ends after its deadline (one period after its start) is an overrun, and the ticks after it run at
-once until the schedule is caught up (simulated time keeps to the wall clock on average).
+whose work ends after its deadline (one period after its start) is an overrun. A tick that can only start more
+than a period late starts at once and the schedule moves with it: simulated time then falls behind the wall clock
+(``behind_s`` in the metrics) instead of the ticks after it running back to back to catch up.
 """
 
 from __future__ import annotations
@@ -104,6 +105,7 @@ class Outcome:
     log: Path | None
     error: str = ""
     metrics: dict = field(default_factory=dict)
+    latencies: np.ndarray = field(default_factory=lambda: np.zeros(0))  # s, tick by tick
 
 
 def fewer_timer_slack() -> None:
@@ -205,6 +207,8 @@ def prepare(machine: Machine, model_name: str) -> Session:
         raise DriveError(f"drive: {machine.name} cannot be driven (it has no key map)")
     spec = machine.drive()
     stepper, period = spec.stepper(model_name)
+    stepper.step(spec.action(spec.neutral()) if spec.action else spec.neutral(), 1)  # compiles what a tick runs
+    stepper.signals(), stepper.poses()
     stepper.reset()
     scenario = builtin()[spec.scenario]
     model = compile_file(machine.model_file(None))
@@ -253,17 +257,21 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
     latencies = array.array("d")
     status, error, failure = "complete", "", None
     show_every = max(1, round(SHOW_SECONDS / period))
-    slowest = 0.0
+    slowest = behind = 0.0
     previous_interval = sys.getswitchinterval()
     sys.setswitchinterval(min(previous_interval, period / 10))  # the loop gets the interpreter back within 10% of P
     fewer_timer_slack()
     recorder.put(sample(True))
-    start = time.perf_counter() + period
+    began = time.perf_counter()
+    start = began + period
     k = 0
     try:
         while True:
             target = start + k * period
             sleep_until(target)
+            lost = time.perf_counter() - target - period
+            if lost > 0:  # more than a period behind: the schedule moves (module docstring)
+                start, target, behind = start + lost + period, target + lost + period, behind + lost + period
             new = source.poll(stepper.time)
             if new is not None:
                 commands = new
@@ -289,7 +297,7 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
     finally:
         previous_sigint = signal.signal(signal.SIGINT, signal.SIG_IGN)  # the log is closed whatever is pressed now
         sys.setswitchinterval(previous_interval)
-        wall = time.perf_counter() - start + period
+        wall = time.perf_counter() - began
         try:
             source.close()
             if k % session.sample_every:
@@ -300,7 +308,8 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
         latency = Latency.of(np.frombuffer(latencies, dtype=float), period)
         metrics = {
             "drive": {"machine": machine.name, "model": session.model_name, "status": status, "input": source_name,
-                      "duration_s": stepper.time, "wall_s": wall, "period_s": period, "rate_hz": 1.0 / period},
+                      "duration_s": stepper.time, "wall_s": wall, "behind_s": behind, "period_s": period,
+                      "rate_hz": 1.0 / period},
             "latency": {**asdict(latency), "budget": BUDGET, "on_target": latency.on_target,
                         "unit": "s (latencies from a tick's start to the end of its work)"},
         }  # fmt: skip
@@ -314,4 +323,4 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
         signal.signal(signal.SIGINT, previous_sigint)
     if failure is not None:
         raise DriveError(f"drive {machine.name} ({session.model_name}) stopped {error}") from None
-    return Outcome(status, stepper.time, wall, latency, out, error, metrics)
+    return Outcome(status, stepper.time, wall, latency, out, error, metrics, np.frombuffer(latencies, dtype=float))

@@ -6,7 +6,7 @@ from bondbench.mjcf.loader.names import INPUTS, SIGNALS
 from bondbench.reduced.loader import VARIANTS
 
 from ..machine import Bench, Machine, Setting
-from . import options, runs
+from . import keys, options, runs
 from .check import check_file
 from .costs import report_notes
 from .figures import figures
@@ -43,4 +43,5 @@ MACHINE = Machine(
     scenario_files=(HERE / "scenarios.toml",),
     variants=tuple(VARIANTS),
     report_notes=report_notes,
+    drive=keys.spec,
 )
