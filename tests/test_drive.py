@@ -1,5 +1,6 @@
 """``bondbench drive``: scripted sessions paced in real time, their logs and latency statistics, the live view
-(a WebSocket client), and bad input. Drives the truck (its steppers and key map; see compare/truck/keys.py)."""
+(a WebSocket client), the keyboard in a pseudo-terminal, and bad input. Drives the loader (compare/loader/keys.py)
+and, in the replay test, the truck too (compare/truck/keys.py)."""
 
 from __future__ import annotations
 
@@ -23,7 +24,7 @@ from bondbench.compare.drive_input import DriveInputError, Script
 from bondbench.compare.inspect import read_log
 from bondbench.compare.registry import get
 
-MACHINE = "truck"
+MACHINE = "loader"
 SUBPROTOCOL = "foxglove.sdk.v1"  # the Foxglove SDK's WebSocket protocol
 
 
@@ -32,13 +33,12 @@ def _script(path: Path, lines: list[dict]) -> Path:
     return path
 
 
-def _spec():
-    return get(MACHINE).drive()
+def _spec(machine: str = MACHINE):
+    return get(machine).drive()
 
 
-def _force() -> float:
-    """Half the range of the rear-left force command (N)."""
-    return 0.5 * _spec().controls[0].high
+def _control(name: str, machine: str = MACHINE):
+    return next(c for c in _spec(machine).controls if c.name == name)
 
 
 def test_latency_statistics_of_known_latencies():
@@ -51,13 +51,36 @@ def test_latency_statistics_of_known_latencies():
     assert drive.Latency.of(np.full(5, 0.1 * period), period).on_target
 
 
-def test_scripted_session_log_matches_an_unpaced_replay(tmp_path, capsys):
+def _loader_moved(signals: dict[str, np.ndarray]) -> None:
+    """Forward speed and a left steer: the loader moves forward (+x) and articulates to the left (+)."""
+    assert signals["x"][-1] - signals["x"][0] > 0.1 and signals["artic"][-1] - signals["artic"][0] > 0.01
+
+
+def _truck_moved(signals: dict[str, np.ndarray]) -> None:
+    """Rear left pushed up, rear right down: the two deflections part, in opposite signs."""
+    left = signals["susp_defl_rl"][-1] - signals["susp_defl_rl"][0]
+    right = signals["susp_defl_rr"][-1] - signals["susp_defl_rr"][0]
+    assert left * right < 0
+
+
+REPLAYS = {
+    "loader": (lambda: {"speed": 0.5 * _control("speed").high, "steer": 0.5 * _control("steer").high},
+               ("x", "yaw", "artic", "pitch"), _loader_moved),
+    "truck": (lambda: {"susp_act_rl": 0.5 * _control("susp_act_rl", "truck").high,
+                       "susp_act_rr": -0.5 * _control("susp_act_rr", "truck").high},
+              ("base_roll", "susp_defl_rl", "susp_defl_rr", "susp_force_rl"), _truck_moved),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("machine", list(REPLAYS))
+def test_scripted_session_log_matches_an_unpaced_replay(machine, tmp_path, capsys):
     """A 1.2 s session: the log holds every sample with the held commands, /metrics the latency of every tick,
     and the signals are those of the same stepper run off the clock with the same commands."""
-    force = _force()
-    lines = [{"t": 0.0}, {"t": 0.4, "susp_act_rl": force, "susp_act_rr": -force}, {"t": 1.2}]
+    make, compared, moved = REPLAYS[machine]
+    commands = make()
+    lines = [{"t": 0.0}, {"t": 0.4, **commands}, {"t": 1.2}]
     out = tmp_path / "s.mcap"
-    assert main(["drive", MACHINE, "--input", str(_script(tmp_path / "s.jsonl", lines)), "--out", str(out),
+    assert main(["drive", machine, "--input", str(_script(tmp_path / "s.jsonl", lines)), "--out", str(out),
                  "--no-live"]) == 0  # fmt: skip
     printed = capsys.readouterr().out
     assert "step latency over 1200 ticks of 1 ms" in printed and "complete" in printed
@@ -69,30 +92,27 @@ def test_scripted_session_log_matches_an_unpaced_replay(tmp_path, capsys):
     assert latency["n"] == 1200 and latency["period"] == pytest.approx(1e-3)
     assert 0 < latency["median"] <= latency["p99"] <= latency["max"] and 0 <= latency["overruns"] <= 1200
     signals, inputs = log.signals("reduced"), log.rows["/inputs"]
-    rate = get(MACHINE).default_sample_rate
+    rate = get(machine).default_sample_rate
     np.testing.assert_allclose(signals["t"], np.arange(round(1.2 * rate) + 1) / rate, atol=1e-12)
-    held = np.array([row["susp_act_rl"] for row in inputs])
+    name, value = next(iter(commands.items()))
+    held = np.array([row[name] for row in inputs])
     t_in = np.array([row["t"] for row in inputs])
-    assert (held[t_in < 0.4 - 1e-9] == 0).all() and (held[t_in > 0.4] == force).all()
+    assert (held[t_in < 0.4 - 1e-9] == 0).all() and (held[t_in > 0.4] == value).all()
     assert log.channels["/tf"].count >= 1.2 * 50 and log.channels["/scene"].count >= 1
 
-    stepper, period = _spec().stepper("reduced")
+    stepper, period = _spec(machine).stepper("reduced")
     stepper.reset()
     every = round(1 / (rate * period))
+    neutral = _spec(machine).neutral()
     replay = {name: [value] for name, value in stepper.signals().items()}
     for k in range(1, 1201):
-        t = (k - 1) * period
-        action = {"susp_act_rl": force, "susp_act_rr": -force} if t >= 0.4 - 1e-12 else {}
-        stepper.step(action or {"susp_act_rl": 0.0, "susp_act_rr": 0.0}, 1)
+        stepper.step({**neutral, **commands} if (k - 1) * period >= 0.4 - 1e-12 else neutral, 1)
         if k % every == 0:
             for name, value in stepper.signals().items():
                 replay[name].append(value)
-    for name in ("base_roll", "susp_defl_rl", "susp_defl_rr", "susp_force_rl"):
+    for name in compared:
         np.testing.assert_array_equal(signals[name], np.array(replay[name]), err_msg=name)
-    # the forces push the rear left up and the rear right down: the two deflections part, in opposite signs
-    end = signals["susp_defl_rl"][-1] - signals["susp_defl_rl"][0], signals["susp_defl_rr"][-1] - signals[
-        "susp_defl_rr"][0]  # fmt: skip
-    assert end[0] * end[1] < 0
+    moved(signals)
 
 
 def test_live_view_serves_signals_and_tf(tmp_path):
@@ -131,7 +151,8 @@ def test_live_view_serves_signals_and_tf(tmp_path):
         times = [s["t"] for s in samples]
         assert times == sorted(times) and 0 < times[-1] <= 3.0
         frames = {t["child_frame_id"] for m in got["/tf"] for t in m["transforms"]}
-        assert "reduced/base" in frames and all(t["parent_frame_id"] == "world" for t in got["/tf"][0]["transforms"])
+        assert all(t["parent_frame_id"] == "world" for t in got["/tf"][0]["transforms"])
+        assert frames == {f"reduced/{body}" for body in _spec().stepper("reduced")[0].poses()}  # all it draws
         assert proc.wait(timeout=30) == 0
     finally:
         proc.kill()
@@ -140,10 +161,10 @@ def test_live_view_serves_signals_and_tf(tmp_path):
 
 def test_bad_script_line_is_named(tmp_path, capsys):
     script = tmp_path / "bad.jsonl"
-    script.write_text('{"t": 0, "susp_act_rl": 0}\n{"t": 0.5, "steer": 0.1}\n', encoding="utf-8")
+    script.write_text('{"t": 0, "speed": 0}\n{"t": 0.5, "susp_act_rl": 0.1}\n', encoding="utf-8")
     assert main(["drive", MACHINE, "--input", str(script), "--out", str(tmp_path / "o.mcap"), "--no-live"]) == 2
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and f"{script}:2: unknown command 'steer'" in err
+    assert len(err.splitlines()) == 1 and f"{script}:2: unknown command 'susp_act_rl'" in err
     assert not (tmp_path / "o.mcap").exists()
 
 
@@ -152,9 +173,11 @@ def test_bad_script_line_is_named(tmp_path, capsys):
     [
         ('{"t": 0}\nnot json\n', ":2: not JSON"),
         ('{"t": 1}\n{"t": 0.5}\n', ":2: t = 0.5 s is before"),
-        ('{"susp_act_rl": 1}\n', ':1: needs "t"'),
-        ('{"t": 0, "susp_act_rl": 1e12}\n', ":1: susp_act_rl = 1e+12 N is outside its range"),
-        ('{"t": 0, "susp_act_rl": "x"}\n', ":1: susp_act_rl must be a finite number"),
+        ('{"speed": 1}\n', ':1: needs "t"'),
+        ('{"t": 0, "speed": 1e12}\n', ":1: speed = 1e+12 m/s is outside its range"),
+        ('{"t": 0, "speed": "x"}\n', ":1: speed must be a finite number"),
+        ('{"t": 0, "speed": true}\n', ":1: speed must be a finite number"),
+        ("[1, 2]\n", ":1: expected an object"),
     ],
 )
 def test_script_errors(tmp_path, text, words):
@@ -165,13 +188,14 @@ def test_script_errors(tmp_path, text, words):
 
 
 def test_script_holds_commands_until_changed(tmp_path):
-    force = _force()
-    path = _script(tmp_path / "s.jsonl", [{"t": 0.5, "susp_act_rl": force}, {"t": 1.0, "susp_act_rr": force}])
+    speed, steer = 0.5 * _control("speed").high, 0.5 * _control("steer").high
+    path = _script(tmp_path / "s.jsonl", [{"t": 0.5, "speed": speed}, {"t": 1.0, "steer": steer}])
     script = Script(path, _spec())
+    neutral = _spec().neutral()
     assert script.poll(0.0) is None and not script.finished(0.9)
-    assert script.poll(0.5) == {"susp_act_rl": force, "susp_act_rr": 0.0}
+    assert script.poll(0.5) == {**neutral, "speed": speed}
     assert script.poll(0.7) is None
-    assert script.poll(1.0) == {"susp_act_rl": force, "susp_act_rr": force} and script.finished(1.0)
+    assert script.poll(1.0) == {**neutral, "speed": speed, "steer": steer} and script.finished(1.0)
 
 
 def test_port_in_use_is_one_line(tmp_path, capsys):
@@ -231,7 +255,7 @@ def test_viewer_physics_is_the_steppers_data():
     from bondbench.compare import suite
     from bondbench.compare.drive_viewer import ViewerEnvironment
 
-    env = ViewerEnvironment(suite.load(MACHINE, "active_rear_suspension", "fullbody"))
+    env = ViewerEnvironment(suite.load("truck", "active_rear_suspension", "fullbody"))
     viewer = runtime.Runtime(env)
     assert viewer._start()
     for _ in range(3):
@@ -283,7 +307,7 @@ def test_keyboard_session_in_a_terminal(tmp_path):
     try:
         _started(proc)
         time.sleep(0.5)
-        os.write(leader, b"wwi")  # rear left up two steps, rear right up one
+        os.write(leader, b"wwa")  # speed up two steps, steer left one
         time.sleep(0.5)
         os.write(leader, b"q")
         proc.wait(timeout=30)
@@ -296,6 +320,6 @@ def test_keyboard_session_in_a_terminal(tmp_path):
     assert "keys:" in rest and "end the session" in rest
     log = read_log(out)
     assert log.status == "complete"
-    step = _spec().controls[0].step
     last = log.rows["/inputs"][-1]
-    assert last["susp_act_rl"] == pytest.approx(2 * step) and last["susp_act_rr"] == pytest.approx(step)
+    assert last["speed"] == pytest.approx(2 * _control("speed").step)
+    assert last["steer"] == pytest.approx(_control("steer").step) and last["lift_lever"] == 0
