@@ -7,9 +7,9 @@ Pacing: tick k starts at t0 + k P (P the stepper's period); the loop sleeps unti
 once and, every sample, reads the signals (the machine's default sample rate) and poses (:data:`TF_RATE_HZ`) and
 hands them to the recorder thread, which writes the log in slices of :data:`SLICE_SECONDS` and publishes the live
 view every :data:`PUBLISH_SECONDS`. A tick's latency is the time from its start to the end of its work; a tick
-whose work ends after its deadline (one period after its start) is an overrun. A tick that can only start more
-than a period late starts at once and the schedule moves with it: simulated time then falls behind the wall clock
-(``behind_s`` in the metrics) instead of the ticks after it running back to back to catch up.
+whose work ends after its deadline (one period after its start) is an overrun; the next tick then starts at
+once and the schedule moves with it: simulated time falls behind the wall clock by the overrun (``behind_s`` in
+the metrics) instead of the ticks after it running back to back to catch up.
 """
 
 from __future__ import annotations
@@ -254,7 +254,7 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
         now = stepper.poses() if poses else None
         return Sample(stepper.time, stepper.signals(), dict(commands), {b: now[b] for b in drawn} if now else None)
 
-    latencies = array.array("d")
+    latencies, wakes = array.array("d"), array.array("d")  # s: each tick's latency, and how late it woke
     status, error, failure = "complete", "", None
     show_every = max(1, round(SHOW_SECONDS / period))
     slowest = behind = 0.0
@@ -269,9 +269,7 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
         while True:
             target = start + k * period
             sleep_until(target)
-            lost = time.perf_counter() - target - period
-            if lost > 0:  # more than a period behind: the schedule moves (module docstring)
-                start, target, behind = start + lost + period, target + lost + period, behind + lost + period
+            woke = time.perf_counter() - target
             new = source.poll(stepper.time)
             if new is not None:
                 commands = new
@@ -286,6 +284,9 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
                     raise recorder.error
             late = time.perf_counter() - target
             latencies.append(late)
+            wakes.append(woke)
+            if late > period:  # the next tick's start has passed: the schedule moves (module docstring)
+                start, behind = start + late - period, behind + late - period
             slowest = max(slowest, late)
             if k % show_every == 0:
                 source.show(stepper.time, commands, f"latency max {1e3 * slowest:.2f} ms")
@@ -312,6 +313,8 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
                       "rate_hz": 1.0 / period},
             "latency": {**asdict(latency), "budget": BUDGET, "on_target": latency.on_target,
                         "unit": "s (latencies from a tick's start to the end of its work)"},
+            "wake": {**asdict(Latency.of(np.frombuffer(wakes, dtype=float), period)),
+                     "unit": "s (how late each tick woke: the operating system's share of its latency)"},
         }  # fmt: skip
         if error:
             metrics["drive"]["error"] = error

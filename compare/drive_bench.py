@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .drive import BUDGET, Latency, live_view, prepare, run
+from .drive import BUDGET, Outcome, live_view, prepare, run
 from .drive_input import Script
 from .registry import get, machines
 
@@ -34,7 +34,7 @@ def _load() -> str:
     return "load average " + ", ".join(f"{v:.2f}" for v in os.getloadavg())
 
 
-def session(machine_name: str, model: str, seconds: float, folder: Path) -> Latency:
+def session(machine_name: str, model: str, seconds: float, folder: Path) -> Outcome:
     """One paced session of ``seconds`` s with every command held at a quarter of its range from neutral."""
     machine = get(machine_name)
     spec = machine.drive()
@@ -47,7 +47,7 @@ def session(machine_name: str, model: str, seconds: float, folder: Path) -> Late
         outcome = run(prepared, Script(script, spec), str(script), folder / f"{machine_name}_{model}.mcap", view)
     finally:
         view.close()
-    return outcome.latency
+    return outcome
 
 
 def env_step_costs(machine_name: str) -> dict[str, np.ndarray]:
@@ -79,9 +79,13 @@ def bench(args: argparse.Namespace) -> int:
     with tempfile.TemporaryDirectory(prefix="bondbench-drive-bench-") as tmp:
         for name in chosen:
             for model in ("reduced", "fullbody"):
-                latency = session(name, model, seconds, Path(tmp))
+                outcome = session(name, model, seconds, Path(tmp))
+                latency, wake = outcome.latency, outcome.metrics["wake"]
                 verdict = "on target" if latency.on_target else f"OFF target (p99 < {100 * BUDGET:.0f}%, no overrun)"
                 print(f"{name} {model} at {1 / latency.period:g} Hz: {latency.text()} - {verdict}", flush=True)
+                print(f"  of which waking up late: median {1e3 * wake['median']:.3f} ms, p99 {1e3 * wake['p99']:.3f} "
+                      f"ms, max {1e3 * wake['max']:.3f} ms; {outcome.metrics['drive']['behind_s']:.2f} s behind the "
+                      "wall clock at the end", flush=True)  # fmt: skip
             for task, costs in env_step_costs(name).items():
                 mark = "under" if np.median(costs) < ENV_TARGET else "OVER"
                 print(f"{name}/{task} reduced env.step: {1e6 * np.median(costs):.1f} us (median of {REPEATS} repeats, "
