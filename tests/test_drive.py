@@ -72,26 +72,31 @@ REPLAYS = {
 }  # fmt: skip
 
 
-@pytest.mark.parametrize("machine", list(REPLAYS))
-def test_scripted_session_log_matches_an_unpaced_replay(machine, tmp_path, capsys):
-    """A 1.2 s session: the log holds every sample with the held commands, /metrics the latency of every tick,
-    and the signals are those of the same stepper run off the clock with the same commands."""
+@pytest.mark.parametrize(
+    ("machine", "model", "period"),
+    [("loader", "reduced", 1e-3), ("loader", "fullbody", 2.5e-3), ("truck", "reduced", 1e-3)],
+)
+def test_scripted_session_log_matches_an_unpaced_replay(machine, model, period, tmp_path, capsys):
+    """A 1.2 s session at the model's drive rate (the reduced loader's 1 kHz, the full loader's 2.5 ms MJCF
+    timestep): the log holds every sample with the held commands, /metrics the latency of every tick, and the
+    signals are those of the same stepper run off the clock with the same commands."""
     make, compared, moved = REPLAYS[machine]
     commands = make()
     lines = [{"t": 0.0}, {"t": 0.4, **commands}, {"t": 1.2}]
     out = tmp_path / "s.mcap"
-    assert main(["drive", machine, "--input", str(_script(tmp_path / "s.jsonl", lines)), "--out", str(out),
-                 "--no-live"]) == 0  # fmt: skip
+    assert main(["drive", machine, "--model", model, "--input", str(_script(tmp_path / "s.jsonl", lines)), "--out",
+                 str(out), "--no-live"]) == 0  # fmt: skip
     printed = capsys.readouterr().out
-    assert "step latency over 1200 ticks of 1 ms" in printed and "complete" in printed
+    ticks = round(1.2 / period)
+    assert f"step latency over {ticks} ticks of {1e3 * period:g} ms" in printed and "complete" in printed
     log = read_log(out)
     assert log.status == "complete" and not log.truncated
     metrics = log.rows["/metrics"][0]
     assert metrics["drive"]["status"] == "complete" and metrics["drive"]["duration_s"] == pytest.approx(1.2)
     latency = metrics["latency"]
-    assert latency["n"] == 1200 and latency["period"] == pytest.approx(1e-3)
-    assert 0 < latency["median"] <= latency["p99"] <= latency["max"] and 0 <= latency["overruns"] <= 1200
-    signals, inputs = log.signals("reduced"), log.rows["/inputs"]
+    assert latency["n"] == ticks and latency["period"] == pytest.approx(period)
+    assert 0 < latency["median"] <= latency["p99"] <= latency["max"] and 0 <= latency["overruns"] <= ticks
+    signals, inputs = log.signals(model), log.rows["/inputs"]
     rate = get(machine).default_sample_rate
     np.testing.assert_allclose(signals["t"], np.arange(round(1.2 * rate) + 1) / rate, atol=1e-12)
     name, value = next(iter(commands.items()))
@@ -100,12 +105,12 @@ def test_scripted_session_log_matches_an_unpaced_replay(machine, tmp_path, capsy
     assert (held[t_in < 0.4 - 1e-9] == 0).all() and (held[t_in > 0.4] == value).all()
     assert log.channels["/tf"].count >= 1.2 * 50 and log.channels["/scene"].count >= 1
 
-    stepper, period = _spec(machine).stepper("reduced")
+    stepper, period = _spec(machine).stepper(model)
     stepper.reset()
     every = round(1 / (rate * period))
     neutral = _spec(machine).neutral()
     replay = {name: [value] for name, value in stepper.signals().items()}
-    for k in range(1, 1201):
+    for k in range(1, ticks + 1):
         stepper.step({**neutral, **commands} if (k - 1) * period >= 0.4 - 1e-12 else neutral, 1)
         if k % every == 0:
             for name, value in stepper.signals().items():
@@ -153,6 +158,8 @@ def test_live_view_serves_signals_and_tf(tmp_path):
         frames = {t["child_frame_id"] for m in got["/tf"] for t in m["transforms"]}
         assert all(t["parent_frame_id"] == "world" for t in got["/tf"][0]["transforms"])
         assert frames == {f"reduced/{body}" for body in _spec().stepper("reduced")[0].poses()}  # all it draws
+        entities = {e["id"] for m in got["/scene"] for e in m["entities"]}
+        assert entities >= frames | {"reduced/label", "reduced/terrain"}  # the scene reached a late subscriber
         assert proc.wait(timeout=30) == 0
     finally:
         proc.kill()
