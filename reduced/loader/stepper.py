@@ -6,13 +6,17 @@ the loads) on a short stretch of the RK4 stage grid and advances the compiled bo
 system's step kernel (:meth:`~bondbench.reduced.bondgraph.System.stepper`). Lever ``k`` acts on the stages of
 period ``k``, ``(kP, (k+1)P]``, the first stage of the run on lever 0. The stretch starts two stages before the
 period (the recursions of the operator, drives, path, speed lag and road search continue from the last stretch's
-values there, :class:`.operator.Start`) and runs two stages past its end with the lever held, so the central
+values there, :class:`.operator.Start`) and runs AHEAD stages past its end with the lever held, so the central
 differences of the pipeline are interior at every stage the period integrates.
 
 Against the batch run of the same lever samples (:meth:`~.model.ReducedLoader.simulate`) what differs is what
-the batch sees ahead: at a lever change its central differences at the period's last stage take the next
-lever (the stepper, causal, cannot), and its linkage is solved on every LINKAGE_EVERY-th stage of the whole
-grid and interpolated between, the stepper's on its stretch's ends.
+the batch sees ahead. Its central differences at a period's last stage take the next period's lever (a speed
+step, a release's jump of the linkage): that stage ends one period (RK4's k4) and starts the next (k1), and the
+stepper, causal, learns the lever only for the second; it adds what the first missed to the second (k1 takes
+2 u_new - u_old), so a lever step's impulse is the batch's and only its timing within the step differs. And the
+batch solves its linkage on every LINKAGE_EVERY-th stage of the whole run and interpolates between; the stepper
+solves it on every stage of its stretch. Measured on the built-in scenarios in the README ("Step by step");
+tests/test_loader_step.py holds the exact cases.
 """
 
 from __future__ import annotations
@@ -30,7 +34,8 @@ from .model import ReducedLoader
 from .operator import Start
 
 BACK = 2  # stages of the last stretch the next one starts from (central differences of rates: two)
-AHEAD = 2  # stages past the period's end, the lever held
+AHEAD = 4  # stages past the period's end, the lever held (the extended variant's passes on bumps move its one-sided
+# end a stage in each: central differences of rates need two, each of two passes one more)
 
 
 class ReducedLoaderStepper:
@@ -52,6 +57,7 @@ class ReducedLoaderStepper:
         home = dict(zip(loader.system.inputs, loader.u_home, strict=True))
         self._home = {k: np.full(1, v) for k, v in home.items()}
         self.core = loader.system.stepper(loader.x_eq, self.dt, None, self._stage_values)
+        self._rest_sample: tuple[dict, dict] | None = None
         self.reset()
 
     def _stage_values(self, t: np.ndarray) -> dict[str, np.ndarray]:
@@ -67,7 +73,9 @@ class ReducedLoaderStepper:
         self._grid: dict | None = None  # the last stretch's pipeline values
         self._u: dict[str, np.ndarray] | None = None  # ... and its levers
         self._first = 0  # global stage index of the last stretch's first sample
-        self._now: tuple[dict, dict] | None = None
+        self._ended: dict[str, float] | None = None  # the stage inputs the last period ended on
+        self._present: tuple[int, dict] | None = None  # the present stage in the stretch, its stage inputs
+        self._now: tuple[dict, dict | None] | None = None
 
     @property
     def time(self) -> float:
@@ -93,7 +101,7 @@ class ReducedLoaderStepper:
         first = max(end - two_n - BACK, 0)
         size = end + AHEAD - first + 1
         u = {k: np.full(size, v) for k, v in self._levers.items()}
-        grid: dict = {}
+        grid: dict = {"linkage_every": 1}  # a stretch is short: its linkage solved on every stage
         if self._u is not None:
             j = first - self._first  # the new stretch's first stage in the last one
             keep = end - two_n - first + 1  # stages up to the period's start: the last levers'
@@ -105,7 +113,12 @@ class ReducedLoaderStepper:
                     u["unload"][:] = 1.0  # a released payload stays released
         values = self.loader._stage_inputs(u, self._h, grid)
         row = end - two_n - first
-        self._pending = {k: v[row : row + two_n + 1] for k, v in values.items()}
+        pending = {k: v[row : row + two_n + 1].copy() for k, v in values.items()}
+        if self._ended is not None:  # the period's first stage ended the last period too, before this lever
+            for k, v in pending.items():
+                v[0] += v[0] - self._ended[k]
+        self._ended = {k: v[-1] for k, v in pending.items()}
+        self._pending = pending
         self.core.step(None, self.steps)
         self._grid, self._u, self._first = grid, u, first
         self._present = (end - first, values)
@@ -125,43 +138,58 @@ class ReducedLoaderStepper:
                 tilt_extension=float(cmd.extension[1][j]),
                 tilt=float(cmd.followed[1][j]),
             ),
-            "path": (float(track.x[j]), float(track.y[j]), float(track.yaw[j]), float(track.yaw_rate[j])),
+            "path": _path_at(track, j),
             "road": {w: float(g["height"][w][j - 1]) for w in WHEELS},
             "speed": float(g["speed"][j]),
             "held": bool(cmd.held[j - 1]),
         }
         if not cmd.held[j - 1] and "release_jump" in g:
             start["release_jump"] = g["release_jump"]
+        if "passes" in g:  # a variant's fixed-point passes on bumps (the extended one's path speed)
+            start["first_speed"] = float(g["first_speed"][j])
+            start["passes"] = [
+                {"path": _path_at(p["track"], j), "road": {w: float(p["height"][w][j - 1]) for w in WHEELS},
+                 "speed": float(p["speed"][j]), "flank": float(p["flank"][j])}
+                for p in g["passes"]
+            ]  # fmt: skip
         return start
 
-    def _read(self) -> tuple[dict, dict]:
-        """Signals and poses at the present time (computed once per period)."""
-        if self._now is None:
-            loader, system = self.loader, self.loader.system
-            x = self.core.state
+    def _read(self, poses: bool) -> tuple[dict, dict | None]:
+        """Signals (and the poses if ``poses``) at the present time, each computed once per period."""
+        if self._now is None or (poses and self._now[1] is None):
             if self._grid is None:  # at rest at t = 0: the batch run's first sample
-                signals = {k: float(v[0]) for k, v in self._rest()[0].items()}
-                self._now = (signals, self._rest()[1])
+                self._now = self._rest()
                 return self._now
-            at, values = self._present
+            system, (at, values) = self.loader.system, self._present
+            x = self.core.state
             u = np.array([values[name][at] for name in system.inputs])
             y = system.output_values(x, u)
-            sig, poses = loader._signals(np.array([self.time]), x[None], y[None], self._grid, lambda a: a[at : at + 1])
-            self._now = ({k: float(v[0]) for k, v in sig.items()}, {k: v[0] for k, v in poses.items()})
+            sig, pose = self.loader._signals(np.array([self.time]), x[None], y[None], self._grid,
+                                             lambda a: a[at : at + 1], poses)  # fmt: skip
+            self._now = (
+                {k: float(v[0]) for k, v in sig.items()},
+                {k: v[0] for k, v in pose.items()} if poses else None,
+            )
         return self._now
 
     def _rest(self) -> tuple[dict, dict]:
         """The first sample (t = 0) as the batch run gives it, every lever 0."""
-        if not hasattr(self, "_rest_sample"):
+        if self._rest_sample is None:
             result = self.loader.simulate(lambda t: {k: np.zeros_like(t) for k in INPUTS}, self.period,
                                           1.0 / self.period)  # fmt: skip
-            self._rest_sample = (result.signals, {k: v[0] for k, v in result.poses.items()})
+            self._rest_sample = ({k: float(v[0]) for k, v in result.signals.items()},
+                                 {k: v[0] for k, v in result.poses.items()})  # fmt: skip
         return self._rest_sample
 
     def signals(self) -> dict[str, float]:
         """Every signal of ``SIGNALS`` (units there) at the present time."""
-        return dict(self._read()[0])
+        return dict(self._read(False)[0])
 
     def poses(self) -> dict[str, np.ndarray]:
         """World pose [x, y, z, qw, qx, qy, qz] of each body of the batch run's poses at the present time."""
-        return {k: v.copy() for k, v in self._read()[1].items()}
+        return {k: v.copy() for k, v in self._read(True)[1].items()}
+
+
+def _path_at(track, j: int) -> tuple[float, float, float, float]:
+    """A path's start at its sample ``j``: x, y (m), yaw (rad), yaw rate (rad/s) (see :func:`.steering.path`)."""
+    return float(track.x[j]), float(track.y[j]), float(track.yaw[j]), float(track.yaw_rate[j])
