@@ -1,6 +1,6 @@
 """``bondbench drive``: scripted sessions paced in real time, their logs and latency statistics, the live view
 (a WebSocket client), the keyboard in a pseudo-terminal, and bad input. Drives the loader (compare/loader/keys.py)
-and, in the replay test, the truck too (compare/truck/keys.py)."""
+and, in the replay test, the truck and the quarter-car too (compare/<machine>/keys.py)."""
 
 from __future__ import annotations
 
@@ -63,18 +63,31 @@ def _truck_moved(signals: dict[str, np.ndarray]) -> None:
     assert left * right < 0
 
 
+def _quarter_car_moved(signals: dict[str, np.ndarray]) -> None:
+    """A force pushing body and wheel apart: the suspension extends (deflection, compression +, falls below zero)
+    and the body rises."""
+    assert signals["susp_defl"][-1] < -0.01 and signals["body_heave"][-1] > 0.01
+
+
 REPLAYS = {
     "loader": (lambda: {"speed": 0.5 * _control("speed").high, "steer": 0.5 * _control("steer").high},
                ("x", "yaw", "artic", "pitch"), _loader_moved),
     "truck": (lambda: {"susp_act_rl": 0.5 * _control("susp_act_rl", "truck").high,
                        "susp_act_rr": -0.5 * _control("susp_act_rr", "truck").high},
               ("base_roll", "susp_defl_rl", "susp_defl_rr", "susp_force_rl"), _truck_moved),
+    "quarter_car": (lambda: {"susp_act": 0.5 * _control("susp_act", "quarter_car").high},
+                    ("body_heave", "wheel_heave", "susp_defl", "tyre_load"), _quarter_car_moved),
 }  # fmt: skip
 
 
 @pytest.mark.parametrize(
     ("machine", "model", "period"),
-    [("loader", "reduced", 1e-3), ("loader", "fullbody", 2.5e-3), ("truck", "reduced", 1e-3)],
+    [
+        ("loader", "reduced", 1e-3),
+        ("loader", "fullbody", 2.5e-3),
+        ("truck", "reduced", 1e-3),
+        ("quarter_car", "fullbody", 1e-3),
+    ],
 )
 def test_scripted_session_log_matches_an_unpaced_replay(machine, model, period, tmp_path, capsys):
     """A 1.2 s session at the model's drive rate (the reduced loader's 1 kHz, the full loader's 2.5 ms MJCF

@@ -5,7 +5,7 @@ from pathlib import Path
 from bondbench.mjcf.quarter_car.names import INPUTS, SIGNALS
 
 from ..machine import Bench, Machine, Setting
-from . import options, runs
+from . import keys, options, runs
 from .analytic import analytic
 
 HERE = Path(__file__).resolve().parent
@@ -37,4 +37,5 @@ MACHINE = Machine(
     sweep_scene=runs.sweep_scene,
     batch_reduced=runs.batch_reduced,
     rollout_full=runs.rollout_full,
+    drive=keys.spec,
 )
