@@ -34,6 +34,7 @@ from bondbench.mjcf.results import RunStats, SimResult
 
 from .drive_input import Source
 from .drive_spec import DriveSpec
+from .environment import Physics
 from .harness import TF_RATE_HZ, sha256, versions
 from .live import LiveView
 from .machine import Machine
@@ -192,7 +193,7 @@ class Session:
     machine: Machine
     spec: DriveSpec
     model_name: str
-    stepper: object
+    stepper: Physics
     period: float
     sample_every: int  # ticks per logged sample
     pose_every: int  # ticks per logged pose
@@ -261,11 +262,11 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
     previous_interval = sys.getswitchinterval()
     sys.setswitchinterval(min(previous_interval, period / 10))  # the loop gets the interpreter back within 10% of P
     fewer_timer_slack()
-    recorder.put(sample(True))
     began = time.perf_counter()
     start = began + period
     k = 0
     try:
+        recorder.put(sample(True))
         while True:
             target = start + k * period
             sleep_until(target)
@@ -301,7 +302,7 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
         wall = time.perf_counter() - began
         try:
             source.close()
-            if k % session.sample_every:
+            if status == "complete" and k % session.sample_every:  # the end, unless a step was cut short
                 recorder.put(sample(True))
             recorder.close()
         except BondbenchError as err:

@@ -46,7 +46,7 @@ class DriveSpec:
     stepper: Callable[[str], tuple[Physics, float]]
     scenario: str
     neutral_key: str = " "
-    quit_keys: tuple[str, ...] = ("q", "\x1b")
+    quit_keys: tuple[str, ...] = ("q",)
     action: Callable[[dict[str, float]], dict[str, float]] | None = None
 
     def neutral(self) -> dict[str, float]:
