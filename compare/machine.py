@@ -9,7 +9,7 @@ import argparse
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from bondbench.mjcf.errors import BondbenchError
 from bondbench.mjcf.names import Inputs, Signal
@@ -19,6 +19,9 @@ from .comfort import ComfortSpec
 from .plausibility import Plausibility
 from .results import Check, Outcome
 from .scenarios import Scenario, TableReader
+
+if TYPE_CHECKING:
+    from .drive_spec import DriveSpec
 
 Counts = dict[str, int]
 Figure = tuple[str, Path]  # (caption, PNG path)
@@ -101,6 +104,7 @@ class Machine:
     # raw_full(scenario, mjcf): the full model's MuJoCo steps on the scenario without its driver, prepared (a
     # fullbody.bare.BareRun; calling it steps and returns their wall time): bench's "driver overhead" yardstick
     raw_full: Callable[[Scenario, Path | None], Callable[[], float]] | None = None
+    drive: Callable[[], DriveSpec] | None = None  # what `bondbench drive` steers (None: it cannot be driven)
 
     @property
     def default_variant(self) -> str | None:

@@ -30,7 +30,7 @@ from .envelope import Profiles
 from .graph import build_graph, table_one
 from .linkage import POSE
 from .loads import LOADS, LoadConstants, loads
-from .operator import Kinematics, kinematics
+from .operator import Kinematics, Start, kinematics
 from .params import LoaderParams
 from .steering import path, road
 
@@ -141,13 +141,16 @@ class ReducedLoader:
         return x
 
     # --- simulation --------------------------------------------------------------------------------
-    def _linkage(self, lift: np.ndarray, tilt: np.ndarray, held: np.ndarray) -> tuple[np.ndarray, ...]:
+    def _linkage(
+        self, lift: np.ndarray, tilt: np.ndarray, held: np.ndarray, every: int | None = None
+    ) -> tuple[np.ndarray, ...]:
         """Linkage solution for commanded cylinder lengths (m): each cylinder shortened by its holding force over
         its stiffness (but not past its end stops), then solved. Returns the rows POSE and RATES of
         :meth:`Linkage.solve_with_rates` and the lift and tilt cylinder lengths as loaded (m).
 
-        The pose changes only where a length does, and smoothly: it is solved on every LINKAGE_EVERY-th sample
-        of change (and both sides of a release) and interpolated between (error ~1e-6 m at 0.3 m/s pistons).
+        The pose changes only where a length does, and smoothly: it is solved on every LINKAGE_EVERY-th (or
+        ``every``-th) sample of change (and both sides of a release) and interpolated between (error ~1e-6 m at
+        0.3 m/s pistons).
         """
         p, lk = self.params, self.params.linkage
         change = np.ones(len(lift), bool)
@@ -155,7 +158,7 @@ class ReducedLoader:
         first, run = np.flatnonzero(change), np.cumsum(change) - 1
         mass = p.payload_mass * held[first]
         steps = np.flatnonzero(np.diff(mass))
-        at = np.arange(0, len(first), LINKAGE_EVERY)
+        at = np.arange(0, len(first), every or LINKAGE_EVERY)
         at = np.unique(np.concatenate([at, [len(first) - 1], steps, steps + 1]))
         l1, l2 = lift[first[at]], tilt[first[at]]
         f1, f2 = lk.holding_forces(l1, l2, mass[at], p.gravity)
@@ -184,60 +187,75 @@ class ReducedLoader:
         Returns every LOADER_SIGNAL at t = k/sample_rate (displacements from equilibrium) and the world poses of
         ``rear_frame`` and the wheels (none unless ``poses``). ``stats.wall_time_s`` is the compiled integration
         loop's, as every model's (the whole call is timed by its caller: ``compare.timing``). ``sink``, if given,
-        gets the whole result once it is done. A
-        non-finite state raises :class:`~bondbench.mjcf.errors.SimulationError` (time and state).
+        gets the whole result once it is done. A non-finite state raises
+        :class:`~bondbench.mjcf.errors.SimulationError` (time and state).
         """
-        want_poses = poses
         if not (duration > 0 and sample_rate > 0):
             raise BondbenchError(
                 f"reduced loader: duration and sample_rate must be > 0 (got {duration}, {sample_rate})"
             )
-        period = 1.0 / sample_rate
-        dt = period / math.ceil(period / DT_MAX - 1e-9)
+        dt = self.step_for(1.0 / sample_rate)
         grid: dict[str, object] = {}
 
         def system_inputs(t: np.ndarray) -> dict[str, np.ndarray]:
-            h = 0.5 * dt
-            u = evaluate_inputs(inputs, t, INPUTS, "reduced loader")
-            cmd = kinematics(self.params, u, h)
-            link, lift, tilt = self._linkage(cmd.lift_length, cmd.tilt_length, cmd.held)
-            speed = self._travel_speed(self.travel_ratio * u["speed"], cmd, h, grid)
-            track = path(self.params, speed, cmd.artic, h)
-            height, rate = road(self.profiles, track, h, self.params.tyre_radius, RIGID_CONTACT)
-            grid.update(cmd=cmd, link=link, lift=lift, tilt=tilt, track=track, height=height)
-            return self._grid_inputs(cmd, link, track, speed, rate, h, grid)
+            return self._stage_inputs(evaluate_inputs(inputs, t, INPUTS, "reduced loader"), 0.5 * dt, grid)
 
         tr = self.system.simulate(self.x_eq, system_inputs, duration, dt, sample_rate)
-        every = 2 * steps_per(period, dt, "reduced loader: sample period 1/sample_rate")
-        pick = lambda a: a[::every][: len(tr.t)]  # noqa: E731
+        every = 2 * steps_per(1.0 / sample_rate, dt, "reduced loader: sample period 1/sample_rate")
+        signals, bodies = self._signals(tr.t, tr.x, tr.y, grid, lambda a: a[::every][: len(tr.t)], poses)
+        stats = RunStats(tr.wall_time_s, tr.steps, tr.rhs_calls, "rk4", dt)
+        result = SimResult("reduced", tr.t, signals, stats, bodies)
+        if sink is not None:
+            sink(result)
+        return result
+
+    @staticmethod
+    def step_for(period: float) -> float:
+        """The RK4 step (s) for samples every ``period`` s: the largest whole fraction of it up to DT_MAX."""
+        return period / math.ceil(period / DT_MAX - 1e-9)
+
+    def _stage_inputs(self, u: dict[str, np.ndarray], h: float, grid: dict) -> dict[str, np.ndarray]:
+        """The bond graph's inputs on a stretch of the stage grid (step ``h`` s) from the operator inputs ``u``
+        (INPUTS arrays); ``grid`` keeps the kinematics for the signals, and its ``"start"`` (a dict, absent from
+        t = 0) says where a step interface's stretch starts: ``kinematics`` (:class:`.operator.Start`), ``path``
+        (see :func:`.steering.path`), ``road`` and what a variant keeps; its ``"linkage_every"`` overrides
+        LINKAGE_EVERY."""
+        start = grid.get("start") or {}
+        cmd = kinematics(self.params, u, h, start.get("kinematics", Start()))
+        link, lift, tilt = self._linkage(cmd.lift_length, cmd.tilt_length, cmd.held, grid.get("linkage_every"))
+        speed = self._travel_speed(self.travel_ratio * u["speed"], cmd, h, grid)
+        track = path(self.params, speed, cmd.artic, h, start.get("path"))
+        height, rate = road(self.profiles, track, h, self.params.tyre_radius, RIGID_CONTACT, start.get("road"))
+        grid.update(cmd=cmd, link=link, lift=lift, tilt=tilt, track=track, height=height, speed=speed)
+        return self._grid_inputs(cmd, link, track, speed, rate, h, grid)
+
+    def _signals(self, t: np.ndarray, x: np.ndarray, y: np.ndarray, grid: dict, pick, poses: bool = True):
+        """Every signal of SIGNALS and the poses (``poses`` False: none, {}) at the samples ``t`` (s) from the states
+        ``x`` and outputs ``y`` (a row each) and the stage-grid kinematics in ``grid``, ``pick`` taking the samples'
+        stages of an array."""
         cmd, link, track = grid["cmd"], grid["link"], grid["track"]
         artic = pick(cmd.artic)
         shift = tuple(pick(v) for v in self._com_shift(grid, len(cmd.artic)))
         grid["shift"] = shift
-        sig = dict(t=tr.t, yaw=pick(track.yaw), x=pick(track.x), y=pick(track.y), artic=artic)
+        sig = dict(t=t, yaw=pick(track.yaw), x=pick(track.x), y=pick(track.y), artic=artic)
         for name in ("boom_angle", "bucket_angle", "load_x", "load_z"):
             sig[name] = pick(link[POSE.index(name)])
         sig["lift_cyl_len"], sig["tilt_cyl_len"] = pick(grid["lift"]), pick(grid["tilt"])
         ground = (
             {w: terrain_height(self.bumps, *(pick(v) for v in track.wheels[w])) for w in WHEELS}
             if self.bumps
-            else dict.fromkeys(WHEELS, np.zeros(len(tr.t)))
+            else dict.fromkeys(WHEELS, np.zeros(len(t)))
         )
         for w in WHEELS:
             # README: settled hub height above the terrain under the hub minus the current one; the hub rides
             # the effective road less the spring's extra compression
             defl = self._out[f"tyre_{w}.defl"]
-            sig[f"tyre_defl_{w}"] = tr.y[:, defl] - self.y_eq[defl] + ground[w] - pick(grid["height"][w])
-            sig[f"tyre_load_{w}"] = tr.y[:, self._out[f"tyre_{w}.force"]].copy()
+            sig[f"tyre_defl_{w}"] = y[:, defl] - self.y_eq[defl] + ground[w] - pick(grid["height"][w])
+            sig[f"tyre_load_{w}"] = y[:, self._out[f"tyre_{w}.force"]].copy()
         hubs = {w: ground[w] - sig[f"tyre_defl_{w}"] for w in WHEELS}  # hub heights from equilibrium (m)
-        sig.update(self._chassis_signals(tr.x, artic, shift, hubs))
-        poses = self._poses(tr.x, sig, track, ground, pick, shift, hubs) if want_poses else {}
+        sig.update(self._chassis_signals(x, artic, shift, hubs))
         signals = {n: sig[n] for n in names_of(SIGNALS)}
-        stats = RunStats(tr.wall_time_s, tr.steps, tr.rhs_calls, "rk4", dt)
-        result = SimResult("reduced", tr.t, signals, stats, poses)
-        if sink is not None:
-            sink(result)
-        return result
+        return signals, (self._poses(x, sig, track, ground, pick, shift, hubs) if poses else {})
 
     def _grid_inputs(self, cmd: Kinematics, link: np.ndarray, track, speed: np.ndarray, rate: dict, h: float,
                      grid: dict) -> dict[str, np.ndarray]:  # fmt: skip
