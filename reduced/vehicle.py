@@ -111,6 +111,7 @@ def rk4_consistent_rate(t: np.ndarray, road: np.ndarray, rate: np.ndarray) -> np
     midpoint values chosen so that RK4's Simpson quadrature of the rate gives exactly the road height change
     (m) over every step. For a smooth road this differs from the plain midpoint rate by O(dt^4); at the
     half-sine bump's rate jumps it keeps the tyre's integrated road displacement exact instead of O(dt) off.
+    ``road`` and ``rate`` may hold several roads, one a row (the stage times along the last axis).
     """
     road, rate = np.asarray(road, float), np.asarray(rate, float).copy()
     if len(t) < 3:
@@ -119,5 +120,5 @@ def rk4_consistent_rate(t: np.ndarray, road: np.ndarray, rate: np.ndarray) -> np
     if not (np.abs(t[1::2] - mid) <= 1e-8 + 1e-5 * np.abs(mid)).all():  # np.allclose's test, without its overhead
         return rate
     h = t[2] - t[0]
-    rate[1::2] = (6.0 * (road[2::2] - road[:-1:2]) / h - rate[:-1:2] - rate[2::2]) / 4.0
+    rate[..., 1::2] = (6.0 * (road[..., 2::2] - road[..., :-1:2]) / h - rate[..., :-1:2] - rate[..., 2::2]) / 4.0
     return rate

@@ -147,8 +147,12 @@ class ReducedTruck:
             missing = [n for n in INPUTS if n not in given]
             if missing:
                 raise BondbenchError(f"reduced truck: inputs lack {', '.join(missing)}")
-            values = {f"road_rate_{w}": rk4_consistent_rate(t, given[f"road_{w}"], given[f"road_rate_{w}"])
-                      for w in WHEELS}  # fmt: skip
+
+            def rows(key: str) -> np.ndarray:  # one row a wheel
+                return np.array([np.broadcast_to(np.asarray(given[f"{key}_{w}"], float), t.shape) for w in WHEELS])
+
+            rates = rk4_consistent_rate(t, rows("road"), rows("road_rate"))  # every wheel at once
+            values = {f"road_rate_{w}": rate for w, rate in zip(WHEELS, rates, strict=True)}
             values.update({f"f_act_{w}": np.zeros_like(t) for w in ACTIVE})
             return values
 
