@@ -43,6 +43,7 @@ import numpy as np
 from numba import njit
 
 from bondbench.mjcf import model_path
+from bondbench.mjcf.errors import ModelFileError
 from bondbench.mjcf.files import compile_file
 from bondbench.mjcf.names import WHEELS
 
@@ -56,41 +57,58 @@ from .operator import Kinematics
 from .params import LoaderParams, _inertia_about, _Parts, _subtree
 from .steering import path, road
 
-LONG_JOINT = "tyre_long_{wheel}"  # the full model's longitudinal tyre joints (slide, stiffness/damping)
-AXES = ("v", "u", "wx", "wy")  # chassis junctions: heave, surge, roll, pitch
+TYRE_JOINT = "tyre_{axis}_{wheel}"  # the full model's tyre springs along the hub's axes (slide, stiffness/damping)
+AXES = ("v", "u", "s", "wx", "wy", "wz")  # chassis junctions: heave, surge, sway, roll, pitch, yaw
 POINTS = ("implement", "payload")
+LATERAL = ("front", "rear")  # the axles' lateral restraints: the tyres' lateral springs, at ground level
+# the chassis rates that move each restraint's ground point through a modulated lever (inputs <way>_<axle>_<axis>);
+# the rear ones also move with the sway and the surge directly, and the lateral one with the axle's roll
+RESTRAINT_AXES = {"lat_front": ("u", "s", "wx", "wy", "wz"), "long_front": ("u", "s", "wx", "wy", "wz"),
+                  "lat_rear": ("wx", "wz"), "long_rear": ("wy", "wz")}  # fmt: skip
 
 
-def longitudinal_joints(m: mujoco.MjModel) -> dict[str, tuple[float, float]]:
-    """Per wheel: (stiffness N/m, damping N s/m) of its longitudinal tyre joint ``tyre_long_<w>``; empty when the
-    MJCF has none (then the drive line alone restrains the surge). The one place that names these joints."""
+def tyre_joints(m: mujoco.MjModel, axis: str) -> dict[str, tuple[float, float]]:
+    """Per wheel: (stiffness N/m, damping N s/m) of its tyre joint ``tyre_<axis>_<w>`` (``axis`` long or lat);
+    empty when the MJCF has none. The one place that names these joints."""
     out = {}
     for w in WHEELS:
-        j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, LONG_JOINT.format(wheel=w))
+        j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, TYRE_JOINT.format(axis=axis, wheel=w))
         if j >= 0:
             out[w] = (float(m.jnt_stiffness[j]), float(m.dof_damping[m.jnt_dofadr[j]]))
     return out
 
 
-def drive_damping(m: mujoco.MjModel) -> float:
-    """Fore-aft damping (N s/m) at the contacts of the velocity-servo drives: a drive of gain kv on a fixed
-    tendon sum_j a_j q_j of wheel spins resists a common hub velocity v (each wheel rolling at v/R_j) with
-    kv (sum_j a_j / R_j)^2, R_j the wheel's tyre sphere radius. Summed over the drives."""
-    total = 0.0
+def longitudinal_joints(m: mujoco.MjModel) -> dict[str, tuple[float, float]]:
+    """Per wheel: (stiffness N/m, damping N s/m) of its longitudinal tyre joint ``tyre_long_<w>``; empty when the
+    MJCF has none (then the drive line alone restrains the surge)."""
+    return tyre_joints(m, "long")
+
+
+def drive_damping(m: mujoco.MjModel) -> dict[str, float]:
+    """Fore-aft damping (N s/m) at the contacts of the velocity-servo drives, per axle (``front``, ``rear``): a
+    drive of gain kv on a fixed tendon sum_j a_j q_j of wheel spins resists a common hub velocity v (each wheel
+    rolling at v/R_j) with kv (sum_j a_j / R_j)^2, R_j the wheel's tyre sphere radius; a drive on both axles'
+    wheels is shared between them in proportion to their a_j / R_j."""
+    out = dict.fromkeys(LATERAL, 0.0)
+    axle_of = {m.body(f"tread_{w}").id: next(a for a in LATERAL if a[0] == w[0]) for w in WHEELS}
     for i in range(m.nu):
         if m.actuator_trntype[i] != mujoco.mjtTrn.mjTRN_TENDON or not m.actuator_biasprm[i][2] < 0:
             continue
         t = m.actuator_trnid[i][0]
         a, n = m.tendon_adr[t], m.tendon_num[t]
-        lever = 0.0
+        levers = dict.fromkeys(LATERAL, 0.0)
         for k in range(a, a + n):
             body = m.jnt_bodyid[m.wrap_objid[k]]
             sphere = mujoco.mjtGeom.mjGEOM_SPHERE
             spheres = [g for g in range(m.ngeom) if m.geom_bodyid[g] == body and m.geom_type[g] == sphere
                        and m.geom_contype[g]]  # fmt: skip
-            lever += m.wrap_prm[k] / float(m.geom_size[spheres[0]][0]) if spheres else 0.0
-        total += -m.actuator_biasprm[i][2] * m.actuator_gear[i][0] ** 2 * lever**2
-    return total
+            if spheres and body in axle_of:
+                levers[axle_of[body]] += m.wrap_prm[k] / float(m.geom_size[spheres[0]][0])
+        lever = sum(levers.values())
+        for axle, part in levers.items():
+            if lever:
+                out[axle] += -m.actuator_biasprm[i][2] * m.actuator_gear[i][0] ** 2 * lever * part
+    return out
 
 
 @dataclass(frozen=True)
@@ -107,17 +125,18 @@ class Group:
 class MassModel:
     """What the extended variant reads beyond :class:`LoaderParams`: the rear and front fixed groups, the
     implement's and payload's own inertias, the articulation pin (x, y from the centre of mass), the surge
-    restraint and the tyre's fore-aft spring (None: not in the MJCF)."""
+    restraint, the tyre's fore-aft spring (None: not in the MJCF) and each axle's lateral tyre springs (the sum
+    of its two wheels' ``tyre_lat_<w>``: stiffness N/m, damping N s/m)."""
 
     rear: Group
     front: Group
     implement_inertia: np.ndarray
     payload_inertia: np.ndarray
     pin: tuple[float, float]
-    drive_damping: float
-    long_stiffness: float | None
-    long_damping: float
+    drive_damping: dict[str, float]  # "front", "rear" -> the axle's drive line damping at the contacts (N s/m)
+    longitudinal: dict[str, tuple[float, float]]  # the axle's fore-aft tyre stiffness, damping (none: not in MJCF)
     rear_frame_com: tuple[float, float, float]  # the rear frame body's centre of mass from its origin (m)
+    lateral: dict[str, tuple[float, float]]  # "front", "rear" -> the axle's lateral tyre stiffness, damping
 
     @classmethod
     def from_mjcf(cls, path: str | Path | None = None) -> MassModel:
@@ -140,6 +159,11 @@ class MassModel:
 
         implement = group(parts.boom + parts.bucket)
         joints = longitudinal_joints(m)
+        lateral = tyre_joints(m, "lat")
+        axles = {axle: [lateral[w] for w in WHEELS if w[0] == axle[0] and w in lateral] for axle in LATERAL}
+        if any(len(springs) != 2 or not sum(k for k, _ in springs) > 0 for springs in axles.values()):
+            raise ModelFileError(f"{path}: the extended reduced loader needs lateral tyre springs tyre_lat_<w> with "
+                                 f"stiffness > 0 on every wheel ({lateral})")  # fmt: skip
         pin = d.site("artic_pin").xpos - com
         return cls(
             rear=group(rear),
@@ -148,18 +172,21 @@ class MassModel:
             payload_inertia=group([parts.payload]).inertia,
             pin=(float(pin[0]), float(pin[1])),
             drive_damping=drive_damping(m),
-            long_stiffness=sum(k for k, _ in joints.values()) if joints else None,
-            long_damping=sum(c for _, c in joints.values()),
+            longitudinal={axle: (sum(joints[w][0] for w in ws), sum(joints[w][1] for w in ws))
+                          for axle in LATERAL if (ws := [w for w in joints if w[0] == axle[0]])},  # fmt: skip
             rear_frame_com=tuple(float(v) for v in d.xipos[m.body("rear_frame").id] - d.xpos[m.body("rear_frame").id]),
+            lateral={axle: (sum(k for k, _ in v), sum(c for _, c in v)) for axle, v in axles.items()},
         )
 
 
 def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float]) -> BondGraph:
     """The extended variant's bond graph; ``home`` gives the mass properties at the home pose (the constant
-    I elements: ``mass``, ``jx``, ``jy``)."""
+    I elements: ``mass``, ``jx``, ``jy``, ``jz``)."""
     g = BondGraph("reduced loader (extended)")
-    inertias = {"v": home["mass"], "u": home["mass"], "wx": home["jx"], "wy": home["jy"]}
-    scale = {"v": "scale_mass", "u": "scale_mass", "wx": "scale_jx", "wy": "scale_jy"}
+    inertias = {"v": home["mass"], "u": home["mass"], "s": home["mass"], "wx": home["jx"], "wy": home["jy"],
+                "wz": home["jz"]}  # fmt: skip
+    scale = {"v": "scale_mass", "u": "scale_mass", "s": "scale_mass", "wx": "scale_jx", "wy": "scale_jy",
+             "wz": "scale_jz"}  # fmt: skip
     for axis in AXES:
         g.one(f"chassis.{axis}")
         g.one(f"core.{axis}")
@@ -172,8 +199,9 @@ def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float])
     g.sensor("chassis.roll", "chassis.wx")
     g.sensor("chassis.pitch", "chassis.wy")
     g.bond("chassis.v", g.se("weight", "weight"))
-    g.bond(g.se("surge_force", "surge_force"), "chassis.u")
-    for axis, moment in (("wx", "roll_moment"), ("wy", "pitch_moment")):
+    for axis, force in (("u", "surge_force"), ("s", "sway_force")):
+        g.bond(g.se(force, force), f"chassis.{axis}")
+    for axis, moment in (("wx", "roll_moment"), ("wy", "pitch_moment"), ("wz", "yaw_moment")):
         g.bond(g.se(moment, moment), f"chassis.{axis}")
 
     a = p.axle
@@ -203,25 +231,40 @@ def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float])
         g.add(f"tyre_{w}", tyre(p.tyre_stiffness, p.tyre_damping, road_rate=f"road_rate_{w}"))
         g.bond(f"tyre_{w}.hub", f"p_{w}")
 
-    # surge restraint at ground level: the ground point's fore-aft velocity u - h wy, less the frame's own
-    # drift from the centre of mass (Sf ``frame_drift``), into the drive damper (and the tyres' spring in series)
-    ground = g.zero("surge.ground")
-    g.bond("chassis.u", ground)
-    lever = g.mtf("surge.lever", "-h", signals={"h": "com_height"})
-    g.bond("chassis.wy", lever)
-    g.bond(lever, ground)
-    g.bond(g.sf("frame_drift", "frame_drift"), ground)
-    g.bond(ground, g.one("surge.rel"))
-    series = g.zero("surge.series")
-    g.bond("surge.rel", series)
-    g.bond(series, g.one("surge.drive"))
-    g.bond("surge.drive", g.r("surge.drive_c", mm.drive_damping))
-    if mm.long_stiffness is not None:
-        g.bond(series, g.one("surge.tyre"))
-        g.bond("surge.tyre", g.c("surge.tyre_k", mm.long_stiffness))
-        if mm.long_damping:
-            g.bond("surge.tyre", g.r("surge.tyre_c", mm.long_damping))
-    g.output("surge.force", "surge.series", "effort")
+    # each axle's restraints at ground level: the velocity, along the axle (lat) and along the axle's heading
+    # (long), of the point on the ground under the axle's centre moving with the chassis (the rear one with the
+    # oscillating axle), less the drive's command (Sf ``drive_slip_<axle>``, long only); lat into the axle's two
+    # lateral tyre springs and dampers, long into its drive line's damping in series with its fore-aft tyre
+    # springs (see the module's docstring)
+    for axle in LATERAL:
+        for way in ("lat", "long"):
+            name = f"{way}_{axle}"
+            add = g.zero(f"{name}.sum")
+            for axis in RESTRAINT_AXES[name]:
+                lever = g.mtf(f"{name}.from_{axis}", "k", signals={"k": f"{name}_{axis}"})
+                g.bond(f"chassis.{axis}", lever)
+                g.bond(lever, add)
+            g.bond(add, g.one(name))
+            g.output(f"{name}.force", f"{name}.sum", "effort")
+        g.bond(g.sf(f"drive_slip_{axle}", f"drive_slip_{axle}"), f"long_{axle}.sum")
+        k, c = mm.lateral[axle]
+        g.bond(f"lat_{axle}", g.c(f"lat_{axle}.k", k))
+        if c:
+            g.bond(f"lat_{axle}", g.r(f"lat_{axle}.c", c))
+        series = g.zero(f"long_{axle}.series")
+        g.bond(f"long_{axle}", series)
+        g.bond(series, g.one(f"long_{axle}.drive"))
+        g.bond(f"long_{axle}.drive", g.r(f"long_{axle}.drive_c", mm.drive_damping[axle]))
+        if axle in mm.longitudinal:
+            k, c = mm.longitudinal[axle]
+            g.bond(series, g.one(f"long_{axle}.tyre"))
+            g.bond(f"long_{axle}.tyre", g.c(f"long_{axle}.tyre_k", k))
+            if c:
+                g.bond(f"long_{axle}.tyre", g.r(f"long_{axle}.tyre_c", c))
+    g.bond("chassis.s", "lat_rear.sum")
+    g.bond("chassis.u", "long_rear.sum")
+    g.bond("axle.w", g.tf("lat_rear.from_axle", p.rear_frame_origin[2]))  # the pivot's height above the ground
+    g.bond("lat_rear.from_axle", "lat_rear.sum")
     return g
 
 
@@ -243,6 +286,17 @@ def _lag(u: np.ndarray, tau: np.ndarray, h: float) -> np.ndarray:  # pragma: no 
     return v
 
 
+def front_ratio(p: LoaderParams, artic: np.ndarray) -> np.ndarray:
+    """The front axle centre's speed over the rear one's in a steady turn at articulation ``artic`` (rad):
+    (lr + lf cos alpha) / (lf + lr cos alpha), as the full model's drives take it."""
+    return (p.lr + p.lf * np.cos(artic)) / (p.lf + p.lr * np.cos(artic))
+
+
+def _perp(v: np.ndarray) -> np.ndarray:
+    """z x v for planar vectors v (2,) or (n, 2)."""
+    return np.stack([-v[..., 1], v[..., 0]], axis=-1)
+
+
 def _rot_z(angle: np.ndarray) -> np.ndarray:
     """Rotation matrices (n, 3, 3) about z by ``angle`` (rad)."""
     c, s = np.cos(angle), np.sin(angle)
@@ -262,7 +316,7 @@ class ExtendedLoader(ReducedLoader):
         self.mass_model = mass_model or MassModel.from_mjcf(params.path)
         zero = np.zeros(1)
         self._home = {k: float(v[0]) for k, v in self._mass_properties(params, zero, *self._rest(params)).items()
-                      if k in ("mass", "jx", "jy")}  # fmt: skip
+                      if k in ("mass", "jx", "jy", "jz")}  # fmt: skip
         origin = np.array(params.rear_frame_origin)  # the axle pivot, the rear frame's origin (m, world, qpos0)
         com = np.array(params.com)
         geometry = {w: (ax + com[0] - origin[0], ay + com[1] - origin[1], params.wheel_z[w] - origin[2])
@@ -289,8 +343,10 @@ class ExtendedLoader(ReducedLoader):
 
     def _mass_properties(self, p: LoaderParams, artic: np.ndarray, link: np.ndarray, held: np.ndarray) -> dict:
         """On the grid: total ``mass`` (kg), centre of mass ``com`` (n, 3; m from the home centre of mass,
-        rear-frame axes), ``jx`` (about the centre of mass, less the axle's) and ``jy`` (kg m^2), the points
-        ``implement`` and ``payload`` (n, 3) and the payload's mass held (kg)."""
+        rear-frame axes), ``jx`` (about the centre of mass, less the axle's), ``jy`` and ``jz`` (kg m^2), the points
+        ``implement`` and ``payload`` (n, 3), the payload's mass held (kg) and ``parts``: per rigid part (rear
+        group, front group, implement, payload) its mass (kg), centre (n, 3, as ``com``), own yaw inertia (kg m^2)
+        and whether it turns with the front half."""
         mm, n = self.mass_model, len(artic)
         rot = _rot_z(artic)
         pin = np.array([mm.pin[0], mm.pin[1], 0.0])
@@ -319,14 +375,21 @@ class ExtendedLoader(ReducedLoader):
         ]
         mass = sum(masses)
         com = sum(mk[:, None] * r for mk, r in zip(masses, points, strict=True)) / mass[:, None]
-        jx, jy = np.zeros(n), np.zeros(n)
+        jx, jy, jz = np.zeros(n), np.zeros(n), np.zeros(n)
         present = [1.0, 1.0, 1.0, held.astype(float)]  # the payload's own inertia only while it is held
-        for mk, r, (ixx, iyy), on in zip(masses, points, own, present, strict=True):
+        # yaw inertia of each part about its own centre (a turn about z leaves I_zz as it is)
+        yaw = [g.inertia[2, 2] for g in (mm.rear, mm.front)] + [mm.implement_inertia[2, 2], mm.payload_inertia[2, 2]]
+        parts = []
+        for mk, r, (ixx, iyy), izz, on, turns in zip(masses, points, own, yaw, present, (False, True, True, True),
+                                                     strict=True):  # fmt: skip
             d = r - com
             jx += ixx * on + mk * (d[:, 1] ** 2 + d[:, 2] ** 2)
             jy += iyy * on + mk * (d[:, 0] ** 2 + d[:, 2] ** 2)
+            jz += izz * on + mk * (d[:, 0] ** 2 + d[:, 1] ** 2)
+            parts.append((mk, r, izz * on, turns))
         jx -= p.axle.inertia
-        return {"mass": mass, "com": com, "jx": jx, "jy": jy, "implement": implement, "payload": payload, "m_p": m_p}
+        return {"mass": mass, "com": com, "jx": jx, "jy": jy, "jz": jz, "implement": implement, "payload": payload,
+                "m_p": m_p, "parts": parts}  # fmt: skip
 
     def _home_inputs(self) -> dict[str, float]:
         lk = self.params.linkage
@@ -339,33 +402,46 @@ class ExtendedLoader(ReducedLoader):
         return {k: float(v[0]) for k, v in values.items()}
 
     def _travel_speed(self, commanded: np.ndarray, cmd: Kinematics, h: float, grid: dict) -> np.ndarray:
-        """The path's speed (m/s) as the velocity-servo drives give it: the machine's mass M (payload while held)
-        follows the ``commanded`` speed through the drive line's damping c at the contacts (:func:`drive_damping`),
-        M dv/dt = c (v_cmd - v), a lag of M / c (0.35 s loaded in the built-in MJCF; the wheels' spin inertia,
-        about 2 % of M, neglected). The surge restraint then takes the velocity relative to the commanded one
-        (``frame_drift``), so the drive's force still acts at the ground and the surge carries what the lag leaves."""
-        grid["commanded_speed"] = commanded
-        c = self.mass_model.drive_damping
-        if not c > 0:
-            return commanded
-        tau = np.broadcast_to((self._home["mass"] - self.params.payload_mass * (~cmd.held)) / c, commanded.shape).copy()
+        """The path's speed V (m/s, the rear axle's centre) as the velocity-servo drives give it. Each axle's drive
+        line is a damper c_a at its contacts (:func:`drive_damping`) pulling the axle's speed along its heading to
+        the command: the rear axle to ``commanded`` V_c, the front one to V_c f(alpha_r) (the full model's drive
+        law, f the front axle's speed ratio of :func:`front_ratio`, alpha_r the steering request, alpha + tau
+        alpha' through the steering lag tau). On the path the front axle runs at V f(alpha) - e, e = lr lf
+        sin(alpha) alpha' / (lr cos(alpha) + lf) (articulating slows it), so the machine's mass M (payload while
+        held) follows M dV/dt = c_r (V_c - V) + c_f f (V_c f(alpha_r) - V f + e) (+ the bump flanks' force): a lag
+        of M / (c_r + c_f f^2) (0.35 s loaded in the built-in MJCF; the wheels' spin inertia, about 2 % of M,
+        neglected). What each drive then still pulls, its axle's speed on the path less its command, enters its
+        fore-aft restraint (``drive_slip_<axle>``), so the drives' forces act at the ground, axle by axle."""
+        p, dd = self.params, self.mass_model.drive_damping
+        rate = np.empty(len(commanded))
+        gradient(np.ascontiguousarray(cmd.artic, float), h, rate)
+        ratio, ratio_cmd = front_ratio(p, cmd.artic), front_ratio(p, cmd.artic + p.drives.steer_lag * rate)
+        slow = p.lr * p.lf * np.sin(cmd.artic) * rate / (p.lr * np.cos(cmd.artic) + p.lf)
         commanded = np.ascontiguousarray(commanded, float)
-        speed = _lag(commanded, tau, h)
-        if len(self.profiles.x):  # on bumps: the flanks' fore-aft force slows the path (two fixed-point passes)
-            for _ in range(2):
-                grid["flank"] = self._flank_force(path(self.params, speed, cmd.artic, h), speed, h)
-                speed = _lag(commanded + grid["flank"] / c, tau, h)
+        c = dd["rear"] + dd["front"] * ratio**2
+        if not np.all(c > 0):
+            speed = commanded
+        else:
+            target = (dd["rear"] * commanded + dd["front"] * ratio * (commanded * ratio_cmd + slow)) / c
+            tau = (self._home["mass"] - p.payload_mass * (~cmd.held)) / c
+            speed = _lag(target, tau, h)
+            if len(self.profiles.x):  # on bumps: the flanks' fore-aft force slows the path (two fixed-point passes)
+                for _ in range(2):
+                    grid["flank_wheels"] = self._flank_force(path(p, speed, cmd.artic, h), speed, h)
+                    grid["flank"] = sum(grid["flank_wheels"].values())
+                    speed = _lag(target + grid["flank"] / c, tau, h)
+        grid["drive_slip"] = {"rear": speed - commanded, "front": speed * ratio - slow - commanded * ratio_cmd}
         return speed
 
-    def _flank_force(self, track, speed: np.ndarray, h: float) -> np.ndarray:
-        """Fore-aft force (N, forward +) of the bump flanks on the machine along ``track``: each tyre's static load
+    def _flank_force(self, track, speed: np.ndarray, h: float) -> dict[str, np.ndarray]:
+        """Fore-aft force (N, forward +) of the bump flanks on each wheel along ``track``: the tyre's static load
         times the slope of its effective road along the travel, against the travel (the horizontal part of the
         resting sphere's normal force)."""
         height, rate = road(self.profiles, track, h, self.params.tyre_radius, RIGID_CONTACT)
         moving = np.abs(speed) > 0.05
         per_speed = np.divide(1.0, speed, out=np.zeros_like(speed), where=moving)
         static = self.static()
-        return -sum(static[f"tyre_load_{w}"] * rate[w] * per_speed for w in WHEELS)
+        return {w: -static[f"tyre_load_{w}"] * rate[w] * per_speed for w in WHEELS}
 
     def _grid_inputs(self, cmd, link, track, speed, rate, h, grid) -> dict[str, np.ndarray]:
         return self._extended_inputs(cmd, link, track.yaw, speed, rate, h, grid)
@@ -387,9 +463,11 @@ class ExtendedLoader(ReducedLoader):
         for k in range(3):
             gradient(np.ascontiguousarray(smooth[:, k]), h, drift[:, k])
         out = {"scale_mass": np.sqrt(home["mass"] / mass), "scale_jx": np.sqrt(home["jx"] / props["jx"]),
-               "scale_jy": np.sqrt(home["jy"] / props["jy"]), "weight": mass * p.gravity,
-               "com_height": p.com[2] + com[:, 2],
-               "frame_drift": -drift[:, 0] + speed - grid.get("commanded_speed", speed)}  # fmt: skip
+               "scale_jy": np.sqrt(home["jy"] / props["jy"]), "scale_jz": np.sqrt(home["jz"] / props["jz"]),
+               "weight": mass * p.gravity}  # fmt: skip
+        zero = np.zeros(len(speed))
+        for axle in LATERAL:
+            out[f"drive_slip_{axle}"] = grid.get("drive_slip", {}).get(axle, zero)
         rot = _rot_z(cmd.artic)
         pin = np.array([*self.mass_model.pin, 0.0])
         for w, (ax, ay) in p.anchors.items():
@@ -400,26 +478,75 @@ class ExtendedLoader(ReducedLoader):
                 point = np.broadcast_to(point, com.shape)
             out[f"lever_x_{w}"], out[f"lever_y_{w}"] = point[:, 0] - com[:, 0], point[:, 1] - com[:, 1]
             out[f"road_rate_{w}"] = rate[w] + drift[:, 2]
-        # d'Alembert: the path's acceleration (fore-aft on the surge, lateral as a roll moment at the centre of
-        # mass's height), the implement's and payload's accelerations in the frame as moments about the CoM
-        along, turn = np.empty(len(speed)), np.empty(len(speed))
-        gradient(np.ascontiguousarray(speed, float), h, along)
-        gradient(np.ascontiguousarray(yaw, float), h, turn)
-        height = out["com_height"]
-        flank = grid.get("flank", np.zeros(len(speed)))  # at the contacts, at ground level: h below the CoM
-        out["surge_force"] = -mass * along + flank
-        roll = mass * speed * turn * height
-        pitch = np.zeros(len(speed))
-        accel = self._implement_accelerations(cmd, link, h)
+        height = p.com[2] + com[:, 2]  # the centre of mass above the ground (m)
         c, s = np.cos(cmd.artic), np.sin(cmd.artic)
+        # the lateral restraints' levers: the front axle's ground point (x, y from the centre of mass, height
+        # below it) along the front axle; the rear axle's centre and the pivot's height (the ground point then
+        # follows the oscillating axle, TF in the graph)
+        gx = 0.5 * (out["lever_x_fl"] + out["lever_x_fr"])
+        gy = 0.5 * (out["lever_y_fl"] + out["lever_y_fr"])
+        rx, ry = (0.5 * (out[f"lever_{k}_rl"] + out[f"lever_{k}_rr"]) for k in "xy")
+        out.update(lat_front_u=-s, lat_front_s=c, lat_front_wx=c * height, lat_front_wy=s * height,
+                   lat_front_wz=s * gy + c * gx, lat_rear_wx=height - p.rear_frame_origin[2], lat_rear_wz=rx,
+                   long_front_u=c, long_front_s=s, long_front_wx=s * height, long_front_wy=-c * height,
+                   long_front_wz=s * gx - c * gy, long_rear_wy=-height, long_rear_wz=-ry)  # fmt: skip
+        # d'Alembert: the planar accelerations of the parts in the path's motion (fore-aft on the surge, lateral on
+        # the sway, their moments about the CoM), the implement's and payload's accelerations in the frame as
+        # moments about the CoM
+        flank = grid.get("flank", np.zeros(len(speed)))  # at the contacts, at ground level: h below the CoM
+        force, roll, pitch, yaw_moment = self._planar_loads(props, cmd.artic, yaw, speed, h)
+        out["surge_force"], out["sway_force"] = force[0] + flank, force[1]
+        for w, part in grid.get("flank_wheels", {}).items():  # a wheel's fore-aft flank force about the CoM
+            yaw_moment = yaw_moment - out[f"lever_y_{w}"] * part
+        accel = self._implement_accelerations(cmd, link, h)
         for name, mk in (("implement", p.linkage.boom_mass + p.linkage.bucket_mass), ("payload", props["m_p"])):
             ax, az = accel[name]
             d = props[name] - com
             fx, fy, fz = -mk * c * ax, -mk * s * ax, -mk * az
+            out["surge_force"], out["sway_force"] = out["surge_force"] + fx, out["sway_force"] + fy
             roll = roll + d[:, 1] * fz - d[:, 2] * fy
             pitch = pitch + d[:, 2] * fx - d[:, 0] * fz
-        out["roll_moment"], out["pitch_moment"] = roll, pitch - height * flank
+            yaw_moment = yaw_moment + d[:, 0] * fy - d[:, 1] * fx
+        out["roll_moment"], out["pitch_moment"], out["yaw_moment"] = roll, pitch - height * flank, yaw_moment
         return out
+
+    def _planar_loads(self, props: dict, artic: np.ndarray, yaw: np.ndarray, speed: np.ndarray, h: float):
+        """The d'Alembert loads of the path's planar motion on the grid (step ``h`` s): the rear axle's centre O
+        moving at ``speed`` (m/s) along the rear frame's heading ``yaw`` (rad), the front half turned by ``artic``
+        (rad) about the hinge. A rear-half point at r from O accelerates by a_O + psi'' z x r - psi'^2 r, a front-half
+        one at pin + d by a_O + psi'' z x pin - psi'^2 pin + (psi'' + alpha'') z x d - (psi' + alpha')^2 d (rear-frame
+        axes, a_O = (V', V psi')). Returns the force (x, y, N) at the centre of mass and the roll, pitch and yaw
+        moments (N m) about it of -m a of every part (and of each part's own yaw inertia)."""
+        n = len(speed)
+        rates = {}
+        for name, f in (("speed", speed), ("yaw", yaw), ("artic", artic)):
+            rates[name] = np.empty(n)
+            gradient(np.ascontiguousarray(f, float), h, rates[name])
+        turn, turn_rate, artic_accel = rates["yaw"], np.empty(n), np.empty(n)
+        gradient(turn, h, turn_rate)
+        gradient(rates["artic"], h, artic_accel)
+        p, com = self.params, props["com"]
+        origin = np.array(p.rear_frame_origin[:2]) - np.array(p.com[:2])  # O from the home centre of mass (m)
+        pin = np.array(self.mass_model.pin)
+        a_o = np.column_stack([rates["speed"], speed * turn])
+        force = np.zeros((n, 2))
+        roll, pitch, yaw_moment = np.zeros(n), np.zeros(n), np.zeros(n)
+        spin = {False: (turn, turn_rate), True: (turn + rates["artic"], turn_rate + artic_accel)}
+        for mass, point, izz, turns in props["parts"]:
+            if turns:
+                base, d = pin - origin, point[:, :2] - pin
+            else:
+                base, d = np.zeros(2), point[:, :2] - origin
+            w, dw = spin[turns]
+            a = a_o + turn_rate[:, None] * _perp(base) - (turn**2)[:, None] * base
+            a = a + dw[:, None] * _perp(d) - (w**2)[:, None] * d
+            f = -mass[:, None] * a
+            r = point - com
+            force += f
+            roll -= r[:, 2] * f[:, 1]
+            pitch += r[:, 2] * f[:, 0]
+            yaw_moment += r[:, 0] * f[:, 1] - r[:, 1] * f[:, 0] - izz * dw
+        return force.T, roll, pitch, yaw_moment
 
     def _implement_accelerations(self, cmd, link, h) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """Accelerations (x, z, m/s^2, front frame) of the implement's and payload's points from the cylinder
