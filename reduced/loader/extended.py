@@ -198,6 +198,7 @@ def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float])
     g.sensor("chassis.surge", "chassis.u")
     g.sensor("chassis.roll", "chassis.wx")
     g.sensor("chassis.pitch", "chassis.wy")
+    g.sensor("chassis.yaw", "chassis.wz")  # the chassis' yaw from the path's heading (rad)
     g.bond("chassis.v", g.se("weight", "weight"))
     for axis, force in (("u", "surge_force"), ("s", "sway_force")):
         g.bond(g.se(force, force), f"chassis.{axis}")
@@ -216,15 +217,21 @@ def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float])
     damping = {"c": a.damping, "cl": a.limit_damping, "lim": a.limit}
     g.bond("axle.rel", g.r("axle.c", law=AXLE_DAMPING, params=damping, signals={"th": "axle.angle"}))
 
+    # each tyre's vertical force acts under its tread's centre: the roll r moves that point across by d r (d the
+    # centre of mass's height over the tread centres, ``roll_drop_<axle>``; the rear one through the axle pivot)
+    # and the lateral tyre springs by their deflection (the treads stay where the contacts hold them)
     for w in WHEELS:
+        axle = next(a for a in LATERAL if a[0] == w[0])
         add = g.zero(f"sum_{w}")
         g.bond("chassis.v", add)
-        for axis, modulus in (("wx", "y"), ("wy", "-x")):
-            lever = g.mtf(f"lever_{axis}_{w}", modulus, signals={"x": f"lever_x_{w}", "y": f"lever_y_{w}"})
+        across = {"y": f"lever_y_{w}", "d": f"roll_drop_{axle}", "r": "chassis.roll", "q": f"lat_{axle}.shift"}
+        for axis, modulus, signals in (("wx", "y + d*r - q", across), ("wy", "-x", {"x": f"lever_x_{w}"})):
+            lever = g.mtf(f"lever_{axis}_{w}", modulus, signals=signals)
             g.bond(f"chassis.{axis}", lever)
             g.bond(lever, add)
         if w[0] == "r":
-            side = g.tf(f"axle.arm_{w}", a.half_track if w[1] == "l" else -a.half_track)
+            arm = a.half_track if w[1] == "l" else -a.half_track
+            side = g.mtf(f"axle.arm_{w}", "s - q", params={"s": arm}, signals={"q": "lat_rear.shift"})
             g.bond("axle.rel", side)
             g.bond(side, add)
         g.bond(add, g.one(f"p_{w}"))
@@ -246,7 +253,11 @@ def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float])
                 g.bond(lever, add)
             g.bond(add, g.one(name))
             g.output(f"{name}.force", f"{name}.sum", "effort")
+        g.sensor(f"lat_{axle}.shift", f"lat_{axle}")  # the ground point's lateral shift from its tread (m)
         g.bond(g.sf(f"drive_slip_{axle}", f"drive_slip_{axle}"), f"long_{axle}.sum")
+        # the chassis yawed by e from the path: the axle's own speed along the path, V_a, is -V_a e across it
+        heading = g.sf(f"lat_{axle}.heading", "-v*e", signals={"v": f"axle_speed_{axle}", "e": "chassis.yaw"})
+        g.bond(heading, f"lat_{axle}.sum")
         k, c = mm.lateral[axle]
         g.bond(f"lat_{axle}", g.c(f"lat_{axle}.k", k))
         if c:
@@ -430,7 +441,9 @@ class ExtendedLoader(ReducedLoader):
                     grid["flank_wheels"] = self._flank_force(path(p, speed, cmd.artic, h), speed, h)
                     grid["flank"] = sum(grid["flank_wheels"].values())
                     speed = _lag(target + grid["flank"] / c, tau, h)
-        grid["drive_slip"] = {"rear": speed - commanded, "front": speed * ratio - slow - commanded * ratio_cmd}
+        grid["axle_speed"] = {"rear": speed, "front": speed * ratio - slow}
+        grid["drive_slip"] = {axle: grid["axle_speed"][axle] - commanded * scale
+                              for axle, scale in (("rear", 1.0), ("front", ratio_cmd))}  # fmt: skip
         return speed
 
     def _flank_force(self, track, speed: np.ndarray, h: float) -> dict[str, np.ndarray]:
@@ -468,6 +481,7 @@ class ExtendedLoader(ReducedLoader):
         zero = np.zeros(len(speed))
         for axle in LATERAL:
             out[f"drive_slip_{axle}"] = grid.get("drive_slip", {}).get(axle, zero)
+            out[f"axle_speed_{axle}"] = grid.get("axle_speed", {}).get(axle, speed)
         rot = _rot_z(cmd.artic)
         pin = np.array([*self.mass_model.pin, 0.0])
         for w, (ax, ay) in p.anchors.items():
@@ -486,6 +500,8 @@ class ExtendedLoader(ReducedLoader):
         gx = 0.5 * (out["lever_x_fl"] + out["lever_x_fr"])
         gy = 0.5 * (out["lever_y_fl"] + out["lever_y_fr"])
         rx, ry = (0.5 * (out[f"lever_{k}_rl"] + out[f"lever_{k}_rr"]) for k in "xy")
+        out["roll_drop_front"] = height - p.tyre_radius["fl"]  # over the front treads' centres (flat ground)
+        out["roll_drop_rear"] = height - p.rear_frame_origin[2]  # over the axle pivot
         out.update(lat_front_u=-s, lat_front_s=c, lat_front_wx=c * height, lat_front_wy=s * height,
                    lat_front_wz=s * gy + c * gx, lat_rear_wx=height - p.rear_frame_origin[2], lat_rear_wz=rx,
                    long_front_u=c, long_front_s=s, long_front_wx=s * height, long_front_wy=-c * height,
