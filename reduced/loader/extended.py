@@ -59,6 +59,7 @@ from .steering import path, road
 
 TYRE_JOINT = "tyre_{axis}_{wheel}"  # the full model's tyre springs along the hub's axes (slide, stiffness/damping)
 AXES = ("v", "u", "s", "wx", "wy", "wz")  # chassis junctions: heave, surge, sway, roll, pitch, yaw
+TILT = ("wx", "wy")  # roll and pitch: coupled through the product of inertia
 POINTS = ("implement", "payload")
 LATERAL = ("front", "rear")  # the axles' lateral restraints: the tyres' lateral springs, at ground level
 # the chassis rates that move each restraint's ground point through a modulated lever (inputs <way>_<axle>_<axis>);
@@ -185,15 +186,24 @@ def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float])
     g = BondGraph("reduced loader (extended)")
     inertias = {"v": home["mass"], "u": home["mass"], "s": home["mass"], "wx": home["jx"], "wy": home["jy"],
                 "wz": home["jz"]}  # fmt: skip
-    scale = {"v": "scale_mass", "u": "scale_mass", "s": "scale_mass", "wx": "scale_jx", "wy": "scale_jy",
-             "wz": "scale_jz"}  # fmt: skip
+    scale = {"v": "scale_mass", "u": "scale_mass", "s": "scale_mass", "wz": "scale_jz"}
     for axis in AXES:
         g.one(f"chassis.{axis}")
         g.one(f"core.{axis}")
         g.bond(f"core.{axis}", g.i(f"chassis.I_{axis}", inertias[axis]))
+        if axis in TILT:
+            continue
         mtf = g.mtf(f"chassis.scale_{axis}", "k", signals={"k": scale[axis]})
         g.bond(f"core.{axis}", mtf)
         g.bond(mtf, f"chassis.{axis}")
+    # roll and pitch: the I's on the principal axes of the roll-pitch inertia (the articulated front half's
+    # product of inertia turns them), each chassis rate the sum of the two, turned and scaled (inputs tilt_<i><j>)
+    for axis in TILT:
+        g.bond(g.zero(f"tilt.{axis}"), f"chassis.{axis}")
+        for core in TILT:
+            mtf = g.mtf(f"tilt.{axis}_{core}", "k", signals={"k": f"tilt_{axis}_{core}"})
+            g.bond(f"core.{core}", mtf)
+            g.bond(mtf, f"tilt.{axis}")
     g.sensor("chassis.heave", "chassis.v")
     g.sensor("chassis.surge", "chassis.u")
     g.sensor("chassis.roll", "chassis.wx")
@@ -303,6 +313,19 @@ def front_ratio(p: LoaderParams, artic: np.ndarray) -> np.ndarray:
     return (p.lr + p.lf * np.cos(artic)) / (p.lf + p.lr * np.cos(artic))
 
 
+def _principal(jx: np.ndarray, jxy: np.ndarray, jy: np.ndarray, home: dict[str, float]) -> dict[str, np.ndarray]:
+    """The roll-pitch inertia [[jx, jxy], [jxy, jy]] (kg m^2) as the graph takes it: axes 1 and 2 turned by theta
+    (tan 2 theta = 2 jxy / (jx - jy), axis 1 the one nearer roll) with inertias I1, I2, on I elements of the home
+    pose's ``jx``, ``jy`` (where jxy = 0): chassis (wx, wy) = R(theta) diag(k1, k2) (core.wx, core.wy), k_i =
+    sqrt(I_i home / I_i), so that the chassis sees R diag(I1, I2) R^T, the tensor."""
+    theta = 0.5 * np.arctan(2.0 * jxy / (jx - jy))
+    c, s = np.cos(theta), np.sin(theta)
+    i1 = c * c * jx + 2.0 * s * c * jxy + s * s * jy
+    i2 = s * s * jx - 2.0 * s * c * jxy + c * c * jy
+    k1, k2 = np.sqrt(home["jx"] / i1), np.sqrt(home["jy"] / i2)
+    return {"tilt_wx_wx": c * k1, "tilt_wx_wy": -s * k2, "tilt_wy_wx": s * k1, "tilt_wy_wy": c * k2}
+
+
 def _perp(v: np.ndarray) -> np.ndarray:
     """z x v for planar vectors v (2,) or (n, 2)."""
     return np.stack([-v[..., 1], v[..., 0]], axis=-1)
@@ -354,7 +377,8 @@ class ExtendedLoader(ReducedLoader):
 
     def _mass_properties(self, p: LoaderParams, artic: np.ndarray, link: np.ndarray, held: np.ndarray) -> dict:
         """On the grid: total ``mass`` (kg), centre of mass ``com`` (n, 3; m from the home centre of mass,
-        rear-frame axes), ``jx`` (about the centre of mass, less the axle's), ``jy`` and ``jz`` (kg m^2), the points
+        rear-frame axes), ``jx`` (about the centre of mass, less the axle's), ``jy``, ``jz`` and the product ``jxy``
+        (the tensor's xy element, kg m^2), the points
         ``implement`` and ``payload`` (n, 3), the payload's mass held (kg) and ``parts``: per rigid part (rear
         group, front group, implement, payload) its mass (kg), centre (n, 3, as ``com``), own yaw inertia (kg m^2)
         and whether it turns with the front half."""
@@ -377,30 +401,32 @@ class ExtendedLoader(ReducedLoader):
         points = [np.broadcast_to(mm.rear.com, (n, 3)), front_com, implement, payload]
         # roll and pitch inertia of each part about its own centre: (R I R^T)_xx and _yy
         rear = mm.rear.inertia
-        own = [(np.full(n, rear[0, 0]), np.full(n, rear[1, 1]))] + [
+        own = [(np.full(n, rear[0, 0]), np.full(n, rear[1, 1]), np.full(n, rear[0, 1]))] + [
             (
                 np.einsum("ni,ij,nj->n", rot[:, 0], inertia, rot[:, 0]),
                 np.einsum("ni,ij,nj->n", rot[:, 1], inertia, rot[:, 1]),
+                np.einsum("ni,ij,nj->n", rot[:, 0], inertia, rot[:, 1]),
             )
             for inertia in (mm.front.inertia, mm.implement_inertia, mm.payload_inertia)
         ]
         mass = sum(masses)
         com = sum(mk[:, None] * r for mk, r in zip(masses, points, strict=True)) / mass[:, None]
-        jx, jy, jz = np.zeros(n), np.zeros(n), np.zeros(n)
+        jx, jy, jz, jxy = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
         present = [1.0, 1.0, 1.0, held.astype(float)]  # the payload's own inertia only while it is held
         # yaw inertia of each part about its own centre (a turn about z leaves I_zz as it is)
         yaw = [g.inertia[2, 2] for g in (mm.rear, mm.front)] + [mm.implement_inertia[2, 2], mm.payload_inertia[2, 2]]
         parts = []
-        for mk, r, (ixx, iyy), izz, on, turns in zip(masses, points, own, yaw, present, (False, True, True, True),
-                                                     strict=True):  # fmt: skip
+        for mk, r, (ixx, iyy, ixy), izz, on, turns in zip(masses, points, own, yaw, present,
+                                                          (False, True, True, True), strict=True):  # fmt: skip
             d = r - com
             jx += ixx * on + mk * (d[:, 1] ** 2 + d[:, 2] ** 2)
             jy += iyy * on + mk * (d[:, 0] ** 2 + d[:, 2] ** 2)
+            jxy += ixy * on - mk * d[:, 0] * d[:, 1]
             jz += izz * on + mk * (d[:, 0] ** 2 + d[:, 1] ** 2)
             parts.append((mk, r, izz * on, turns))
         jx -= p.axle.inertia
-        return {"mass": mass, "com": com, "jx": jx, "jy": jy, "jz": jz, "implement": implement, "payload": payload,
-                "m_p": m_p, "parts": parts}  # fmt: skip
+        return {"mass": mass, "com": com, "jx": jx, "jy": jy, "jz": jz, "jxy": jxy, "implement": implement,
+                "payload": payload, "m_p": m_p, "parts": parts}  # fmt: skip
 
     def _home_inputs(self) -> dict[str, float]:
         lk = self.params.linkage
@@ -475,9 +501,8 @@ class ExtendedLoader(ReducedLoader):
         drift = np.empty_like(smooth)
         for k in range(3):
             gradient(np.ascontiguousarray(smooth[:, k]), h, drift[:, k])
-        out = {"scale_mass": np.sqrt(home["mass"] / mass), "scale_jx": np.sqrt(home["jx"] / props["jx"]),
-               "scale_jy": np.sqrt(home["jy"] / props["jy"]), "scale_jz": np.sqrt(home["jz"] / props["jz"]),
-               "weight": mass * p.gravity}  # fmt: skip
+        out = {"scale_mass": np.sqrt(home["mass"] / mass), "scale_jz": np.sqrt(home["jz"] / props["jz"]),
+               "weight": mass * p.gravity, **_principal(props["jx"], props["jxy"], props["jy"], home)}  # fmt: skip
         zero = np.zeros(len(speed))
         for axle in LATERAL:
             out[f"drive_slip_{axle}"] = grid.get("drive_slip", {}).get(axle, zero)
