@@ -85,6 +85,25 @@ def longitudinal_joints(m: mujoco.MjModel) -> dict[str, tuple[float, float]]:
     return tyre_joints(m, "long")
 
 
+def wheel_spin(m: mujoco.MjModel) -> dict[str, tuple[float, float]]:
+    """Per axle (``front``, ``rear``): the wheels' spin inertia and spin damping as seen at their contacts, sum of
+    J / R^2 (kg) and b / R^2 (N s/m) over the axle's wheels: J the spin joint ``wheel_<w>_spin``'s armature plus
+    its body's inertia about the joint's axis (kg m^2), b its damping (N m s/rad), R the tyre sphere's radius."""
+    out = dict.fromkeys(LATERAL, (0.0, 0.0))
+    for w in WHEELS:
+        j = m.joint(f"wheel_{w}_spin").id
+        b, dof = m.jnt_bodyid[j], m.jnt_dofadr[j]
+        rot = np.empty(9)
+        mujoco.mju_quat2Mat(rot, m.body_iquat[b])
+        axis = rot.reshape(3, 3).T @ m.jnt_axis[j]  # the joint's axis in the body's principal axes
+        inertia = float(m.dof_armature[dof] + axis @ (m.body_inertia[b] * axis))
+        radius = float(m.geom(f"tyre_{w}").size[0])
+        axle = next(a for a in LATERAL if a[0] == w[0])
+        mass, damping = out[axle]
+        out[axle] = (mass + inertia / radius**2, damping + float(m.dof_damping[dof]) / radius**2)
+    return out
+
+
 def drive_damping(m: mujoco.MjModel) -> dict[str, float]:
     """Fore-aft damping (N s/m) at the contacts of the velocity-servo drives, per axle (``front``, ``rear``): a
     drive of gain kv on a fixed tendon sum_j a_j q_j of wheel spins resists a common hub velocity v (each wheel
@@ -135,6 +154,7 @@ class MassModel:
     payload_inertia: np.ndarray
     pin: tuple[float, float]
     drive_damping: dict[str, float]  # "front", "rear" -> the axle's drive line damping at the contacts (N s/m)
+    spin: dict[str, tuple[float, float]]  # the axle's wheel spin inertia (kg) and damping (N s/m) at the contacts
     longitudinal: dict[str, tuple[float, float]]  # the axle's fore-aft tyre stiffness, damping (none: not in MJCF)
     rear_frame_com: tuple[float, float, float]  # the rear frame body's centre of mass from its origin (m)
     lateral: dict[str, tuple[float, float]]  # "front", "rear" -> the axle's lateral tyre stiffness, damping
@@ -173,6 +193,7 @@ class MassModel:
             payload_inertia=group([parts.payload]).inertia,
             pin=(float(pin[0]), float(pin[1])),
             drive_damping=drive_damping(m),
+            spin=wheel_spin(m),
             longitudinal={axle: (sum(joints[w][0] for w in ws), sum(joints[w][1] for w in ws))
                           for axle in LATERAL if (ws := [w for w in joints if w[0] == axle[0]])},  # fmt: skip
             rear_frame_com=tuple(float(v) for v in d.xipos[m.body("rear_frame").id] - d.xpos[m.body("rear_frame").id]),
@@ -275,7 +296,7 @@ def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float])
         series = g.zero(f"long_{axle}.series")
         g.bond(f"long_{axle}", series)
         g.bond(series, g.one(f"long_{axle}.drive"))
-        g.bond(f"long_{axle}.drive", g.r(f"long_{axle}.drive_c", mm.drive_damping[axle]))
+        g.bond(f"long_{axle}.drive", g.r(f"long_{axle}.drive_c", mm.drive_damping[axle] + mm.spin[axle][1]))
         if axle in mm.longitudinal:
             k, c = mm.longitudinal[axle]
             g.bond(series, g.one(f"long_{axle}.tyre"))
@@ -441,26 +462,29 @@ class ExtendedLoader(ReducedLoader):
     def _travel_speed(self, commanded: np.ndarray, cmd: Kinematics, h: float, grid: dict) -> np.ndarray:
         """The path's speed V (m/s, the rear axle's centre) as the velocity-servo drives give it. Each axle's drive
         line is a damper c_a at its contacts (:func:`drive_damping`) pulling the axle's speed along its heading to
-        the command: the rear axle to ``commanded`` V_c, the front one to V_c f(alpha_r) (the full model's drive
-        law, f the front axle's speed ratio of :func:`front_ratio`, alpha_r the steering request, alpha + tau
-        alpha' through the steering lag tau). On the path the front axle runs at V f(alpha) - e, e = lr lf
-        sin(alpha) alpha' / (lr cos(alpha) + lf) (articulating slows it), so the machine's mass M (payload while
-        held) follows M dV/dt = c_r (V_c - V) + c_f f (V_c f(alpha_r) - V f + e) (+ the bump flanks' force): a lag
-        of M / (c_r + c_f f^2) (0.35 s loaded in the built-in MJCF; the wheels' spin inertia, about 2 % of M,
-        neglected). What each drive then still pulls, its axle's speed on the path less its command, enters its
-        fore-aft restraint (``drive_slip_<axle>``), so the drives' forces act at the ground, axle by axle."""
-        p, dd = self.params, self.mass_model.drive_damping
+        the command, and its wheels' spin damping a damper b_a pulling it to rest (:func:`wheel_spin`): the rear
+        axle's command is ``commanded`` V_c, the front one's V_c f(alpha_r) (the full model's drive law, f the front
+        axle's speed ratio of :func:`front_ratio`, alpha_r the steering request, alpha + tau alpha' through the
+        steering lag tau). On the path the front axle runs at V f(alpha) - e, e = lr lf sin(alpha) alpha' /
+        (lr cos(alpha) + lf) (articulating slows it), so the machine's mass M (payload while held) and its wheels'
+        spin inertia J (as a mass at the contacts) follow (M + J) dV/dt = c_r V_c - (c_r + b_r) V + f (c_f V_c
+        f(alpha_r) - (c_f + b_f) (V f - e)) (+ the bump flanks' force): a lag of (M + J) / (c_r + b_r + (c_f + b_f)
+        f^2), 0.31 s loaded in the built-in MJCF. What each axle's dampers then still pull, its speed on the path
+        less c_a / (c_a + b_a) of its command, enters its fore-aft restraint (``drive_slip_<axle>``), so the drives'
+        forces act at the ground, axle by axle."""
+        p, mm = self.params, self.mass_model
+        (cr, cf), (br, bf) = ((mm.drive_damping[a] for a in ("rear", "front")), (mm.spin[a][1] for a in ("rear", "front")))
         rate = np.empty(len(commanded))
         gradient(np.ascontiguousarray(cmd.artic, float), h, rate)
         ratio, ratio_cmd = front_ratio(p, cmd.artic), front_ratio(p, cmd.artic + p.drives.steer_lag * rate)
         slow = p.lr * p.lf * np.sin(cmd.artic) * rate / (p.lr * np.cos(cmd.artic) + p.lf)
         commanded = np.ascontiguousarray(commanded, float)
-        c = dd["rear"] + dd["front"] * ratio**2
+        c = cr + br + (cf + bf) * ratio**2
         if not np.all(c > 0):
             speed = commanded
         else:
-            target = (dd["rear"] * commanded + dd["front"] * ratio * (commanded * ratio_cmd + slow)) / c
-            tau = (self._home["mass"] - p.payload_mass * (~cmd.held)) / c
+            target = (cr * commanded + ratio * (cf * commanded * ratio_cmd + (cf + bf) * slow)) / c
+            tau = (self._home["mass"] - p.payload_mass * (~cmd.held) + sum(j for j, _ in mm.spin.values())) / c
             speed = _lag(target, tau, h)
             if len(self.profiles.x):  # on bumps: the flanks' fore-aft force slows the path (two fixed-point passes)
                 for _ in range(2):
@@ -468,7 +492,8 @@ class ExtendedLoader(ReducedLoader):
                     grid["flank"] = sum(grid["flank_wheels"].values())
                     speed = _lag(target + grid["flank"] / c, tau, h)
         grid["axle_speed"] = {"rear": speed, "front": speed * ratio - slow}
-        grid["drive_slip"] = {axle: grid["axle_speed"][axle] - commanded * scale
+        share = {a: mm.drive_damping[a] / (mm.drive_damping[a] + mm.spin[a][1]) for a in LATERAL}
+        grid["drive_slip"] = {axle: grid["axle_speed"][axle] - commanded * scale * share[axle]
                               for axle, scale in (("rear", 1.0), ("front", ratio_cmd))}  # fmt: skip
         return speed
 
@@ -534,8 +559,10 @@ class ExtendedLoader(ReducedLoader):
         # d'Alembert: the planar accelerations of the parts in the path's motion (fore-aft on the surge, lateral on
         # the sway, their moments about the CoM), the implement's and payload's accelerations in the frame as
         # moments about the CoM
-        flank = grid.get("flank", np.zeros(len(speed)))  # at the contacts, at ground level: h below the CoM
-        force, roll, pitch, yaw_moment = self._planar_loads(props, cmd.artic, yaw, speed, h)
+        # at the contacts, at ground level (h below the CoM): the bump flanks' force and what spinning the wheels
+        # up takes from the traction
+        force, roll, pitch, yaw_moment, along = self._planar_loads(props, cmd.artic, yaw, speed, h)
+        flank = grid.get("flank", 0.0) - sum(j for j, _ in self.mass_model.spin.values()) * along
         out["surge_force"], out["sway_force"] = force[0] + flank, force[1]
         for w, part in grid.get("flank_wheels", {}).items():  # a wheel's fore-aft flank force about the CoM
             yaw_moment = yaw_moment - out[f"lever_y_{w}"] * part
@@ -557,7 +584,7 @@ class ExtendedLoader(ReducedLoader):
         (rad) about the hinge. A rear-half point at r from O accelerates by a_O + psi'' z x r - psi'^2 r, a front-half
         one at pin + d by a_O + psi'' z x pin - psi'^2 pin + (psi'' + alpha'') z x d - (psi' + alpha')^2 d (rear-frame
         axes, a_O = (V', V psi')). Returns the force (x, y, N) at the centre of mass and the roll, pitch and yaw
-        moments (N m) about it of -m a of every part (and of each part's own yaw inertia)."""
+        moments (N m) about it of -m a of every part (and of each part's own yaw inertia), and V' (m/s^2)."""
         n = len(speed)
         rates = {}
         for name, f in (("speed", speed), ("yaw", yaw), ("artic", artic)):
@@ -587,7 +614,7 @@ class ExtendedLoader(ReducedLoader):
             roll -= r[:, 2] * f[:, 1]
             pitch += r[:, 2] * f[:, 0]
             yaw_moment += r[:, 0] * f[:, 1] - r[:, 1] * f[:, 0] - izz * dw
-        return force.T, roll, pitch, yaw_moment
+        return force.T, roll, pitch, yaw_moment, rates["speed"]
 
     def _implement_accelerations(self, cmd, link, h) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """Accelerations (x, z, m/s^2, front frame) of the implement's and payload's points from the cylinder
