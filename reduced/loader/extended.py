@@ -297,6 +297,7 @@ def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float])
         g.bond(f"long_{axle}", series)
         g.bond(series, g.one(f"long_{axle}.drive"))
         g.bond(f"long_{axle}.drive", g.r(f"long_{axle}.drive_c", mm.drive_damping[axle] + mm.spin[axle][1]))
+        g.bond(g.se(f"tread_force_{axle}", f"tread_force_{axle}"), f"long_{axle}.drive")
         if axle in mm.longitudinal:
             k, c = mm.longitudinal[axle]
             g.bond(series, g.one(f"long_{axle}.tyre"))
@@ -559,13 +560,19 @@ class ExtendedLoader(ReducedLoader):
         # d'Alembert: the planar accelerations of the parts in the path's motion (fore-aft on the surge, lateral on
         # the sway, their moments about the CoM), the implement's and payload's accelerations in the frame as
         # moments about the CoM
-        # at the contacts, at ground level (h below the CoM): the bump flanks' force and what spinning the wheels
-        # up takes from the traction
-        force, roll, pitch, yaw_moment, along = self._planar_loads(props, cmd.artic, yaw, speed, h)
-        flank = grid.get("flank", 0.0) - sum(j for j, _ in self.mass_model.spin.values()) * along
-        out["surge_force"], out["sway_force"] = force[0] + flank, force[1]
-        for w, part in grid.get("flank_wheels", {}).items():  # a wheel's fore-aft flank force about the CoM
-            yaw_moment = yaw_moment - out[f"lever_y_{w}"] * part
+        force, roll, pitch, yaw_moment = self._planar_loads(props, cmd.artic, yaw, speed, h)
+        out["surge_force"], out["sway_force"] = force[0], force[1]
+        # on each axle's treads, between its fore-aft tyre springs and the ground: the bump flanks' force and what
+        # spinning the wheels up takes from the traction; a wheel's flank force also yaws the machine about the
+        # axle's centre (the open differential passes equal traction to both wheels)
+        flanks, accel = grid.get("flank_wheels", {}), np.empty(len(speed))
+        for axle in LATERAL:
+            wheels = [w for w in WHEELS if w[0] == axle[0]]
+            gradient(np.ascontiguousarray(out[f"axle_speed_{axle}"], float), h, accel)
+            out[f"tread_force_{axle}"] = sum(flanks.get(w, 0.0) for w in wheels) - self.mass_model.spin[axle][0] * accel
+            centre = 0.5 * sum(out[f"lever_y_{w}"] for w in wheels)
+            for w in wheels:
+                yaw_moment = yaw_moment - (out[f"lever_y_{w}"] - centre) * flanks.get(w, 0.0)
         accel = self._implement_accelerations(cmd, link, h)
         for name, mk in (("implement", p.linkage.boom_mass + p.linkage.bucket_mass), ("payload", props["m_p"])):
             ax, az = accel[name]
@@ -575,7 +582,7 @@ class ExtendedLoader(ReducedLoader):
             roll = roll + d[:, 1] * fz - d[:, 2] * fy
             pitch = pitch + d[:, 2] * fx - d[:, 0] * fz
             yaw_moment = yaw_moment + d[:, 0] * fy - d[:, 1] * fx
-        out["roll_moment"], out["pitch_moment"], out["yaw_moment"] = roll, pitch - height * flank, yaw_moment
+        out["roll_moment"], out["pitch_moment"], out["yaw_moment"] = roll, pitch, yaw_moment
         return out
 
     def _planar_loads(self, props: dict, artic: np.ndarray, yaw: np.ndarray, speed: np.ndarray, h: float):
@@ -584,7 +591,7 @@ class ExtendedLoader(ReducedLoader):
         (rad) about the hinge. A rear-half point at r from O accelerates by a_O + psi'' z x r - psi'^2 r, a front-half
         one at pin + d by a_O + psi'' z x pin - psi'^2 pin + (psi'' + alpha'') z x d - (psi' + alpha')^2 d (rear-frame
         axes, a_O = (V', V psi')). Returns the force (x, y, N) at the centre of mass and the roll, pitch and yaw
-        moments (N m) about it of -m a of every part (and of each part's own yaw inertia), and V' (m/s^2)."""
+        moments (N m) about it of -m a of every part (and of each part's own yaw inertia)."""
         n = len(speed)
         rates = {}
         for name, f in (("speed", speed), ("yaw", yaw), ("artic", artic)):
@@ -614,7 +621,7 @@ class ExtendedLoader(ReducedLoader):
             roll -= r[:, 2] * f[:, 1]
             pitch += r[:, 2] * f[:, 0]
             yaw_moment += r[:, 0] * f[:, 1] - r[:, 1] * f[:, 0] - izz * dw
-        return force.T, roll, pitch, yaw_moment, rates["speed"]
+        return force.T, roll, pitch, yaw_moment
 
     def _implement_accelerations(self, cmd, link, h) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """Accelerations (x, z, m/s^2, front frame) of the implement's and payload's points from the cylinder
