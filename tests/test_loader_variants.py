@@ -39,8 +39,9 @@ def test_reduced_option_on_run_validate_and_bench(argv):
 def test_variants_report_their_sizes(extended):
     paper = ReducedLoader.from_mjcf().counts()
     ext = extended.counts()
-    surge = 1 + (extended.mass_model.long_stiffness is not None)  # the surge momentum (and the tyres' fore-aft spring)
-    assert paper["states"] == 9 and ext["states"] == 9 + surge
+    # the surge, sway and yaw momenta, each axle's lateral tyre springs (and its fore-aft ones, where the MJCF has them)
+    added = 3 + len(extended.mass_model.lateral) + len(extended.mass_model.longitudinal)
+    assert paper["states"] == 9 and ext["states"] == 9 + added == 16
     assert ext["operations"] > 0 and ext["equations"] > paper["equations"]
 
 
@@ -53,8 +54,24 @@ def test_mass_model_totals_equal_the_compiled_model(extended):
     # drive damping: kv (sum_j a_j / R_j)^2 per drive, from the actuators and tendons of the MJCF
     kv = [-m.actuator_biasprm[i][2] for i in range(m.nu) if m.actuator_trntype[i] == mujoco.mjtTrn.mjTRN_TENDON]
     radius = float(m.geom("tyre_fl").size[0])
-    assert mm.drive_damping == pytest.approx(sum(k * (2 * 0.5 / radius) ** 2 for k in kv), rel=1e-12)
-    assert mm.long_stiffness is None or mm.long_stiffness > 0  # tyre_long_<w> joints, when the MJCF has them
+    assert sum(mm.drive_damping.values()) == pytest.approx(sum(k * (2 * 0.5 / radius) ** 2 for k in kv), rel=1e-12)
+    assert mm.drive_damping["front"] == pytest.approx(mm.drive_damping["rear"], rel=1e-12)  # one drive per axle
+    # each axle's tyre springs: the sums of its two wheels' tyre_lat_<w> / tyre_long_<w> joints
+    for axis, springs in (("lat", mm.lateral), ("long", mm.longitudinal)):
+        for axle, (k, c) in springs.items():
+            joints = [m.joint(f"tyre_{axis}_{w}") for w in ("fl", "fr", "rl", "rr") if w[0] == axle[0]]
+            assert k == pytest.approx(sum(float(m.jnt_stiffness[j.id]) for j in joints), rel=1e-12) and k > 0
+            assert c == pytest.approx(sum(float(m.dof_damping[j.dofadr[0]]) for j in joints), rel=1e-12)
+    # the wheels' spin at the contacts: the joint-space inertia of each spin joint (MuJoCo's own, armature
+    # included) / R^2, and its damping / R^2
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    full = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, full)
+    for axle, (mass, damping) in mm.spin.items():
+        dofs = [m.joint(f"wheel_{w}_spin").dofadr[0] for w in ("fl", "fr", "rl", "rr") if w[0] == axle[0]]
+        assert mass == pytest.approx(sum(full[i, i] for i in dofs) / radius**2, rel=1e-9)
+        assert damping == pytest.approx(sum(float(m.dof_damping[i]) for i in dofs) / radius**2, rel=1e-12)
 
 
 def test_extended_static_loads_equal_the_paper_variant_at_home(extended):
@@ -70,7 +87,7 @@ def test_the_loader_simulate_picks_the_variant(monkeypatch):
     scenario = builtin()["loader_static"]
     a = machine.simulate(scenario, "reduced", None, Setting(reduced="paper"))[1]
     b = machine.simulate(scenario, "reduced", None, Setting(reduced="extended"))[1]
-    assert a["states"] == 9 and b["states"] == 11  # the surge momentum and the tyres' fore-aft spring
+    assert a["states"] == 9 and b["states"] == 16  # surge, sway, yaw; each axle's lateral and fore-aft springs
     assert np.isfinite(a["operations"])
 
 

@@ -319,10 +319,10 @@ def _tilt(roll: np.ndarray, pitch: np.ndarray, point: tuple[float, float, float]
 
 
 @njit(cache=True)
-def _lag(u: np.ndarray, tau: np.ndarray, h: float) -> np.ndarray:  # pragma: no cover - compiled
-    """First-order lag tau dv/dt = u - v from v = u[0], trapezoidal on a grid of step ``h`` s."""
+def _lag(u: np.ndarray, tau: np.ndarray, h: float, v0: float) -> np.ndarray:  # pragma: no cover - compiled
+    """First-order lag tau dv/dt = u - v from v = ``v0`` (NaN: u[0]), trapezoidal on a grid of step ``h`` s."""
     v = np.empty_like(u)
-    v[0] = u[0]
+    v[0] = u[0] if math.isnan(v0) else v0
     for k in range(1, len(u)):
         a = 0.5 * h / tau[k]
         v[k] = (v[k - 1] * (1.0 - a) + a * (u[k - 1] + u[k])) / (1.0 + a)
@@ -456,7 +456,7 @@ class ExtendedLoader(ReducedLoader):
         cmd = Kinematics(zero, np.array([lk.lift_length0]), np.array([lk.tilt_length0]), np.ones(1, bool))
         link, _, _ = self._linkage(cmd.lift_length, cmd.tilt_length, cmd.held)
         grid: dict = {}
-        values = self._extended_inputs(cmd, link, zero, zero, {w: zero for w in WHEELS}, 1.0, grid)
+        values = self._extended_inputs(cmd, link, zero, {w: zero for w in WHEELS}, 1.0, grid)
         self._com_home = grid["com"][0].copy()  # the centre of mass at equilibrium, payload held as loaded
         return {k: float(v[0]) for k, v in values.items()}
 
@@ -465,8 +465,7 @@ class ExtendedLoader(ReducedLoader):
         line is a damper c_a at its contacts (:func:`drive_damping`) pulling the axle's speed along its heading to
         the command, and its wheels' spin damping a damper b_a pulling it to rest (:func:`wheel_spin`): the rear
         axle's command is ``commanded`` V_c, the front one's V_c f(alpha_r) (the full model's drive law, f the front
-        axle's speed ratio of :func:`front_ratio`, alpha_r the steering request, alpha + tau alpha' through the
-        steering lag tau). On the path the front axle runs at V f(alpha) - e, e = lr lf sin(alpha) alpha' /
+        axle's speed ratio of :func:`front_ratio`, alpha_r the steering request). On the path the front axle runs at V f(alpha) - e, e = lr lf sin(alpha) alpha' /
         (lr cos(alpha) + lf) (articulating slows it), so the machine's mass M (payload while held) and its wheels'
         spin inertia J (as a mass at the contacts) follow (M + J) dV/dt = c_r V_c - (c_r + b_r) V + f (c_f V_c
         f(alpha_r) - (c_f + b_f) (V f - e)) (+ the bump flanks' force): a lag of (M + J) / (c_r + b_r + (c_f + b_f)
@@ -475,43 +474,57 @@ class ExtendedLoader(ReducedLoader):
         forces act at the ground, axle by axle."""
         p, mm = self.params, self.mass_model
         (cr, cf), (br, bf) = ((mm.drive_damping[a] for a in ("rear", "front")), (mm.spin[a][1] for a in ("rear", "front")))
-        rate = np.empty(len(commanded))
-        gradient(np.ascontiguousarray(cmd.artic, float), h, rate)
-        ratio, ratio_cmd = front_ratio(p, cmd.artic), front_ratio(p, cmd.artic + p.drives.steer_lag * rate)
+        rate = self._artic_rate(cmd, h)
+        request = cmd.artic + p.drives.steer_lag * rate if cmd.request is None else cmd.request
+        ratio, ratio_cmd = front_ratio(p, cmd.artic), front_ratio(p, request)
         slow = p.lr * p.lf * np.sin(cmd.artic) * rate / (p.lr * np.cos(cmd.artic) + p.lf)
         commanded = np.ascontiguousarray(commanded, float)
         c = cr + br + (cf + bf) * ratio**2
+        start = grid.get("start") or {}
         if not np.all(c > 0):
             speed = commanded
         else:
             target = (cr * commanded + ratio * (cf * commanded * ratio_cmd + (cf + bf) * slow)) / c
             tau = (self._home["mass"] - p.payload_mass * (~cmd.held) + sum(j for j, _ in mm.spin.values())) / c
-            speed = _lag(target, tau, h)
+            v0 = start.get("speed", math.nan)  # a step interface's stretch: the path's speed at its first sample
+            speed = _lag(target, tau, h, v0)
             if len(self.profiles.x):  # on bumps: the flanks' fore-aft force slows the path (two fixed-point passes)
                 for _ in range(2):
-                    grid["flank_wheels"] = self._flank_force(path(p, speed, cmd.artic, h), speed, h)
+                    track = path(p, speed, cmd.artic, h, start.get("path"))
+                    grid["flank_wheels"] = self._flank_force(track, speed, h, start.get("road"))
                     grid["flank"] = sum(grid["flank_wheels"].values())
-                    speed = _lag(target + grid["flank"] / c, tau, h)
+                    speed = _lag(target + grid["flank"] / c, tau, h, v0)
         grid["axle_speed"] = {"rear": speed, "front": speed * ratio - slow}
         share = {a: mm.drive_damping[a] / (mm.drive_damping[a] + mm.spin[a][1]) for a in LATERAL}
         grid["drive_slip"] = {axle: grid["axle_speed"][axle] - commanded * scale * share[axle]
                               for axle, scale in (("rear", 1.0), ("front", ratio_cmd))}  # fmt: skip
         return speed
 
-    def _flank_force(self, track, speed: np.ndarray, h: float) -> dict[str, np.ndarray]:
+    def _artic_rate(self, cmd: Kinematics, h: float) -> np.ndarray:
+        """The articulation's rate (rad/s) on the grid (step ``h`` s): the steering drive's first-order lag tau
+        pulls it toward the request at (request - alpha) / tau (the rate at each stage from that stage alone, as a
+        step interface needs it); a central difference where there is no lag or no request."""
+        tau = self.params.drives.steer_lag
+        if cmd.request is not None and tau > 0:
+            return (cmd.request - cmd.artic) / tau
+        rate = np.empty(len(cmd.artic))
+        gradient(np.ascontiguousarray(cmd.artic, float), h, rate)
+        return rate
+
+    def _flank_force(self, track, speed: np.ndarray, h: float, before: dict | None = None) -> dict[str, np.ndarray]:
         """Fore-aft force (N, forward +) of the bump flanks on each wheel along ``track``: the tyre's static load
         times the slope of its effective road along the travel, against the travel (the horizontal part of the
-        resting sphere's normal force)."""
-        height, rate = road(self.profiles, track, h, self.params.tyre_radius, RIGID_CONTACT)
+        resting sphere's normal force); ``before``: the roads one sample before (see :func:`.steering.road`)."""
+        height, rate = road(self.profiles, track, h, self.params.tyre_radius, RIGID_CONTACT, before)
         moving = np.abs(speed) > 0.05
         per_speed = np.divide(1.0, speed, out=np.zeros_like(speed), where=moving)
         static = self.static()
         return {w: -static[f"tyre_load_{w}"] * rate[w] * per_speed for w in WHEELS}
 
     def _grid_inputs(self, cmd, link, track, speed, rate, h, grid) -> dict[str, np.ndarray]:
-        return self._extended_inputs(cmd, link, track.yaw, speed, rate, h, grid)
+        return self._extended_inputs(cmd, link, speed, rate, h, grid)
 
-    def _extended_inputs(self, cmd, link, yaw, speed, rate, h, grid) -> dict[str, np.ndarray]:
+    def _extended_inputs(self, cmd, link, speed, rate, h, grid) -> dict[str, np.ndarray]:
         """The extended graph's inputs on the grid (step ``h`` s); keeps the smooth centre-of-mass path in
         ``grid["com"]``."""
         p, home = self.params, self._home
@@ -521,8 +534,12 @@ class ExtendedLoader(ReducedLoader):
         # nothing physically, so its jump is taken out of every rate and every position shift
         smooth = com.copy()
         if np.any(~cmd.held):
-            held_props = self._mass_properties(p, cmd.artic, link, np.ones(len(cmd.held), bool))
-            smooth = np.where(cmd.held[:, None], com, com + (held_props["com"] - com)[np.argmax(~cmd.held)])
+            jump = (grid.get("start") or {}).get("release_jump")  # a step interface's stretch after the release
+            if jump is None:
+                held_props = self._mass_properties(p, cmd.artic, link, np.ones(len(cmd.held), bool))
+                jump = (held_props["com"] - com)[np.argmax(~cmd.held)]
+            grid["release_jump"] = jump
+            smooth = np.where(cmd.held[:, None], com, com + jump)
         grid["com"], grid["jump"] = smooth, com - smooth
         drift = np.empty_like(smooth)
         for k in range(3):
@@ -560,7 +577,7 @@ class ExtendedLoader(ReducedLoader):
         # d'Alembert: the planar accelerations of the parts in the path's motion (fore-aft on the surge, lateral on
         # the sway, their moments about the CoM), the implement's and payload's accelerations in the frame as
         # moments about the CoM
-        force, roll, pitch, yaw_moment = self._planar_loads(props, cmd.artic, yaw, speed, h)
+        force, roll, pitch, yaw_moment = self._planar_loads(props, cmd.artic, self._artic_rate(cmd, h), speed, h)
         out["surge_force"], out["sway_force"] = force[0], force[1]
         # on each axle's treads, between its fore-aft tyre springs and the ground: the bump flanks' force and what
         # spinning the wheels up takes from the traction; a wheel's flank force also yaws the machine about the
@@ -585,22 +602,22 @@ class ExtendedLoader(ReducedLoader):
         out["roll_moment"], out["pitch_moment"], out["yaw_moment"] = roll, pitch, yaw_moment
         return out
 
-    def _planar_loads(self, props: dict, artic: np.ndarray, yaw: np.ndarray, speed: np.ndarray, h: float):
+    def _planar_loads(self, props: dict, artic: np.ndarray, artic_rate: np.ndarray, speed: np.ndarray, h: float):
         """The d'Alembert loads of the path's planar motion on the grid (step ``h`` s): the rear axle's centre O
-        moving at ``speed`` (m/s) along the rear frame's heading ``yaw`` (rad), the front half turned by ``artic``
-        (rad) about the hinge. A rear-half point at r from O accelerates by a_O + psi'' z x r - psi'^2 r, a front-half
+        moving at ``speed`` (m/s) along the rear frame's heading psi, the front half turned by ``artic``
+        (rad, at ``artic_rate`` rad/s) about the hinge. A rear-half point at r from O accelerates by a_O + psi'' z x r - psi'^2 r, a front-half
         one at pin + d by a_O + psi'' z x pin - psi'^2 pin + (psi'' + alpha'') z x d - (psi' + alpha')^2 d (rear-frame
         axes, a_O = (V', V psi')). Returns the force (x, y, N) at the centre of mass and the roll, pitch and yaw
         moments (N m) about it of -m a of every part (and of each part's own yaw inertia)."""
-        n = len(speed)
-        rates = {}
-        for name, f in (("speed", speed), ("yaw", yaw), ("artic", artic)):
-            rates[name] = np.empty(n)
-            gradient(np.ascontiguousarray(f, float), h, rates[name])
-        turn, turn_rate, artic_accel = rates["yaw"], np.empty(n), np.empty(n)
+        n, p, com = len(speed), self.params, props["com"]
+        rates = {"artic": artic_rate, "speed": np.empty(n)}
+        gradient(np.ascontiguousarray(speed, float), h, rates["speed"])
+        # the path's yaw rate as the path takes it (:mod:`.steering`), not the yaw's difference: each rate here
+        # then reads the kinematics one stage either side at most
+        turn = (speed * np.sin(artic) - p.lf * rates["artic"]) / (p.lr * np.cos(artic) + p.lf)
+        turn_rate, artic_accel = np.empty(n), np.empty(n)
         gradient(turn, h, turn_rate)
         gradient(rates["artic"], h, artic_accel)
-        p, com = self.params, props["com"]
         origin = np.array(p.rear_frame_origin[:2]) - np.array(p.com[:2])  # O from the home centre of mass (m)
         pin = np.array(self.mass_model.pin)
         a_o = np.column_stack([rates["speed"], speed * turn])
