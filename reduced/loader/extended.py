@@ -51,7 +51,7 @@ from ..bondgraph import BondGraph
 from ..vehicle import tyre
 from .graph import AXLE_DAMPING, AXLE_LAW
 from .linkage import POSE
-from .loads import gradient
+from .loads import gradient, mass_properties, planar_loads
 from .model import RIGID_CONTACT, ReducedLoader
 from .operator import Kinematics
 from .params import LoaderParams, _inertia_about, _Parts, _subtree
@@ -60,6 +60,7 @@ from .steering import path, road
 TYRE_JOINT = "tyre_{axis}_{wheel}"  # the full model's tyre springs along the hub's axes (slide, stiffness/damping)
 AXES = ("v", "u", "s", "wx", "wy", "wz")  # chassis junctions: heave, surge, sway, roll, pitch, yaw
 TILT = ("wx", "wy")  # roll and pitch: coupled through the product of inertia
+TURNS = np.array([0, 1, 1, 1], np.int64)  # the rigid parts (rear group, front group, implement, payload): front half?
 POINTS = ("implement", "payload")
 LATERAL = ("front", "rear")  # the axles' lateral restraints: the tyres' lateral springs, at ground level
 # the chassis rates that move each restraint's ground point through a modulated lever (inputs <way>_<axle>_<axis>);
@@ -348,19 +349,6 @@ def _principal(jx: np.ndarray, jxy: np.ndarray, jy: np.ndarray, home: dict[str, 
     return {"tilt_wx_wx": c * k1, "tilt_wx_wy": -s * k2, "tilt_wy_wx": s * k1, "tilt_wy_wy": c * k2}
 
 
-def _perp(v: np.ndarray) -> np.ndarray:
-    """z x v for planar vectors v (2,) or (n, 2)."""
-    return np.stack([-v[..., 1], v[..., 0]], axis=-1)
-
-
-def _rot_z(angle: np.ndarray) -> np.ndarray:
-    """Rotation matrices (n, 3, 3) about z by ``angle`` (rad)."""
-    c, s = np.cos(angle), np.sin(angle)
-    out = np.zeros((len(angle), 3, 3))
-    out[:, 0, 0], out[:, 0, 1], out[:, 1, 0], out[:, 1, 1], out[:, 2, 2] = c, -s, s, c, 1.0
-    return out
-
-
 class ExtendedLoader(ReducedLoader):
     """The ``extended`` variant: pose-dependent mass properties, articulation about the hinge, a surge
     restrained at ground level (see the module's docstring). Same inputs and signals as seed 000's."""
@@ -370,6 +358,8 @@ class ExtendedLoader(ReducedLoader):
 
     def __init__(self, params: LoaderParams, bumps=(), mass_model: MassModel | None = None) -> None:
         self.mass_model = mass_model or MassModel.from_mjcf(params.path)
+        mm = self.mass_model
+        self._inertias = np.ascontiguousarray([mm.rear.inertia, mm.front.inertia, mm.implement_inertia, mm.payload_inertia])
         zero = np.zeros(1)
         self._home = {k: float(v[0]) for k, v in self._mass_properties(params, zero, *self._rest(params)).items()
                       if k in ("mass", "jx", "jy", "jz")}  # fmt: skip
@@ -379,6 +369,7 @@ class ExtendedLoader(ReducedLoader):
                     for w, (ax, ay) in params.anchors.items()}  # fmt: skip
         geometry["pin"] = (self.mass_model.pin[0] + com[0] - origin[0], self.mass_model.pin[1] + com[1] - origin[1])
         self._hub_geometry = geometry
+        self._hub_cache: tuple | None = None  # the last (artic, hubs, pose) of :meth:`_hub_pose`
         super().__init__(params, bumps)
         self._hub_rest = tuple(float(v[0]) for v in self._hub_pose(np.zeros(1), dict.fromkeys(WHEELS, 0.0)))
 
@@ -400,55 +391,24 @@ class ExtendedLoader(ReducedLoader):
     def _mass_properties(self, p: LoaderParams, artic: np.ndarray, link: np.ndarray, held: np.ndarray) -> dict:
         """On the grid: total ``mass`` (kg), centre of mass ``com`` (n, 3; m from the home centre of mass,
         rear-frame axes), ``jx`` (about the centre of mass, less the axle's), ``jy``, ``jz`` and the product ``jxy``
-        (the tensor's xy element, kg m^2), the points
-        ``implement`` and ``payload`` (n, 3), the payload's mass held (kg) and ``parts``: per rigid part (rear
-        group, front group, implement, payload) its mass (kg), centre (n, 3, as ``com``), own yaw inertia (kg m^2)
-        and whether it turns with the front half."""
+        (the tensor's xy element, kg m^2), the points ``implement`` and ``payload`` (n, 3), the payload's mass held
+        (kg), ``rows``: those of :func:`.loads.mass_properties` (per rigid part, rear group, front group, implement
+        and payload: its centre and own yaw inertia), and ``masses``: the parts' masses (parts, n, kg)."""
         mm, n = self.mass_model, len(artic)
-        rot = _rot_z(artic)
-        pin = np.array([mm.pin[0], mm.pin[1], 0.0])
         front = np.array(p.front_origin)
-
-        def turned(local: np.ndarray) -> np.ndarray:  # front-frame point (from the home CoM at alpha = 0)
-            return pin + np.einsum("nij,nj->ni", rot, local - pin)
-
-        ix, iz = link[POSE.index("implement_x")], link[POSE.index("implement_z")]
-        lx, lz = link[POSE.index("load_x")], link[POSE.index("load_z")]
-        implement = turned(np.column_stack([front[0] + ix, np.full(n, front[1]), front[2] + iz]))
-        payload = turned(np.column_stack([front[0] + lx, np.full(n, front[1]), front[2] + lz]))
-        front_com = turned(np.broadcast_to(mm.front.com, (n, 3)))
-        m_i = p.linkage.boom_mass + p.linkage.bucket_mass
+        points = np.empty((4, 3, n))
+        for j, centre in enumerate((mm.rear.com, mm.front.com)):
+            points[j] = np.asarray(centre)[:, None]
+        for j, (kx, kz) in ((2, ("implement_x", "implement_z")), (3, ("load_x", "load_z"))):
+            points[j, 0], points[j, 1], points[j, 2] = front[0] + link[POSE.index(kx)], front[1], front[2] + link[POSE.index(kz)]
         m_p = p.payload_mass * held.astype(float)
-        masses = [np.full(n, mm.rear.mass), np.full(n, mm.front.mass), np.full(n, m_i), m_p]
-        points = [np.broadcast_to(mm.rear.com, (n, 3)), front_com, implement, payload]
-        # roll and pitch inertia of each part about its own centre: (R I R^T)_xx and _yy
-        rear = mm.rear.inertia
-        own = [(np.full(n, rear[0, 0]), np.full(n, rear[1, 1]), np.full(n, rear[0, 1]))] + [
-            (
-                np.einsum("ni,ij,nj->n", rot[:, 0], inertia, rot[:, 0]),
-                np.einsum("ni,ij,nj->n", rot[:, 1], inertia, rot[:, 1]),
-                np.einsum("ni,ij,nj->n", rot[:, 0], inertia, rot[:, 1]),
-            )
-            for inertia in (mm.front.inertia, mm.implement_inertia, mm.payload_inertia)
-        ]
-        mass = sum(masses)
-        com = sum(mk[:, None] * r for mk, r in zip(masses, points, strict=True)) / mass[:, None]
-        jx, jy, jz, jxy = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
-        present = [1.0, 1.0, 1.0, held.astype(float)]  # the payload's own inertia only while it is held
-        # yaw inertia of each part about its own centre (a turn about z leaves I_zz as it is)
-        yaw = [g.inertia[2, 2] for g in (mm.rear, mm.front)] + [mm.implement_inertia[2, 2], mm.payload_inertia[2, 2]]
-        parts = []
-        for mk, r, (ixx, iyy, ixy), izz, on, turns in zip(masses, points, own, yaw, present,
-                                                          (False, True, True, True), strict=True):  # fmt: skip
-            d = r - com
-            jx += ixx * on + mk * (d[:, 1] ** 2 + d[:, 2] ** 2)
-            jy += iyy * on + mk * (d[:, 0] ** 2 + d[:, 2] ** 2)
-            jxy += ixy * on - mk * d[:, 0] * d[:, 1]
-            jz += izz * on + mk * (d[:, 0] ** 2 + d[:, 1] ** 2)
-            parts.append((mk, r, izz * on, turns))
-        jx -= p.axle.inertia
-        return {"mass": mass, "com": com, "jx": jx, "jy": jy, "jz": jz, "jxy": jxy, "implement": implement,
-                "payload": payload, "m_p": m_p, "parts": parts}  # fmt: skip
+        masses = np.empty((4, n))
+        masses[0], masses[1], masses[2], masses[3] = mm.rear.mass, mm.front.mass, p.linkage.boom_mass + p.linkage.bucket_mass, m_p
+        rows = np.empty((8 + 4 * 4, n))
+        mass_properties(np.ascontiguousarray(artic, float), points, TURNS, masses, self._inertias, mm.pin[0], mm.pin[1],
+                        p.axle.inertia, rows)  # fmt: skip
+        return {"mass": rows[0], "com": rows[1:4].T, "jx": rows[4], "jy": rows[5], "jz": rows[6], "jxy": rows[7],
+                "implement": rows[16:19].T, "payload": rows[20:23].T, "m_p": m_p, "rows": rows, "masses": masses}
 
     def _home_inputs(self) -> dict[str, float]:
         lk = self.params.linkage
@@ -550,18 +510,14 @@ class ExtendedLoader(ReducedLoader):
         for axle in LATERAL:
             out[f"drive_slip_{axle}"] = grid.get("drive_slip", {}).get(axle, zero)
             out[f"axle_speed_{axle}"] = grid.get("axle_speed", {}).get(axle, speed)
-        rot = _rot_z(cmd.artic)
-        pin = np.array([*self.mass_model.pin, 0.0])
+        c, s = np.cos(cmd.artic), np.sin(cmd.artic)
+        px, py = self.mass_model.pin
         for w, (ax, ay) in p.anchors.items():
-            point = np.array([ax, ay, 0.0])
-            if w[0] == "f":
-                point = pin + np.einsum("nij,j->ni", rot, point - pin)
-            else:
-                point = np.broadcast_to(point, com.shape)
-            out[f"lever_x_{w}"], out[f"lever_y_{w}"] = point[:, 0] - com[:, 0], point[:, 1] - com[:, 1]
+            if w[0] == "f":  # turned about the hinge
+                ax, ay = px + c * (ax - px) - s * (ay - py), py + s * (ax - px) + c * (ay - py)
+            out[f"lever_x_{w}"], out[f"lever_y_{w}"] = ax - com[:, 0], ay - com[:, 1]
             out[f"road_rate_{w}"] = rate[w] + drift[:, 2]
         height = p.com[2] + com[:, 2]  # the centre of mass above the ground (m)
-        c, s = np.cos(cmd.artic), np.sin(cmd.artic)
         # the lateral restraints' levers: the front axle's ground point (x, y from the centre of mass, height
         # below it) along the front axle; the rear axle's centre and the pivot's height (the ground point then
         # follows the oscillating axle, TF in the graph)
@@ -604,41 +560,26 @@ class ExtendedLoader(ReducedLoader):
 
     def _planar_loads(self, props: dict, artic: np.ndarray, artic_rate: np.ndarray, speed: np.ndarray, h: float):
         """The d'Alembert loads of the path's planar motion on the grid (step ``h`` s): the rear axle's centre O
-        moving at ``speed`` (m/s) along the rear frame's heading psi, the front half turned by ``artic``
-        (rad, at ``artic_rate`` rad/s) about the hinge. A rear-half point at r from O accelerates by a_O + psi'' z x r - psi'^2 r, a front-half
-        one at pin + d by a_O + psi'' z x pin - psi'^2 pin + (psi'' + alpha'') z x d - (psi' + alpha')^2 d (rear-frame
-        axes, a_O = (V', V psi')). Returns the force (x, y, N) at the centre of mass and the roll, pitch and yaw
-        moments (N m) about it of -m a of every part (and of each part's own yaw inertia)."""
-        n, p, com = len(speed), self.params, props["com"]
-        rates = {"artic": artic_rate, "speed": np.empty(n)}
-        gradient(np.ascontiguousarray(speed, float), h, rates["speed"])
+        moving at ``speed`` (m/s) along the rear frame's heading psi, the front half turned by ``artic`` (rad, at
+        ``artic_rate`` rad/s) about the hinge. A rear-half point at r from O accelerates by a_O + psi'' z x r -
+        psi'^2 r, a front-half one at pin + d by a_O + psi'' z x pin - psi'^2 pin + (psi'' + alpha'') z x d -
+        (psi' + alpha')^2 d (rear-frame axes, a_O = (V', V psi')). Returns the force (x, y, N) at the centre of mass
+        and the roll, pitch and yaw moments (N m) about it of -m a of every part (and of each part's own yaw
+        inertia), :func:`.loads.planar_loads`."""
+        n, p = len(speed), self.params
+        along, turn_rate, artic_accel = np.empty(n), np.empty(n), np.empty(n)
+        speed = np.ascontiguousarray(speed, float)
+        gradient(speed, h, along)
         # the path's yaw rate as the path takes it (:mod:`.steering`), not the yaw's difference: each rate here
         # then reads the kinematics one stage either side at most
-        turn = (speed * np.sin(artic) - p.lf * rates["artic"]) / (p.lr * np.cos(artic) + p.lf)
-        turn_rate, artic_accel = np.empty(n), np.empty(n)
+        turn = (speed * np.sin(artic) - p.lf * artic_rate) / (p.lr * np.cos(artic) + p.lf)
         gradient(turn, h, turn_rate)
-        gradient(rates["artic"], h, artic_accel)
+        gradient(np.ascontiguousarray(artic_rate, float), h, artic_accel)
         origin = np.array(p.rear_frame_origin[:2]) - np.array(p.com[:2])  # O from the home centre of mass (m)
-        pin = np.array(self.mass_model.pin)
-        a_o = np.column_stack([rates["speed"], speed * turn])
-        force = np.zeros((n, 2))
-        roll, pitch, yaw_moment = np.zeros(n), np.zeros(n), np.zeros(n)
-        spin = {False: (turn, turn_rate), True: (turn + rates["artic"], turn_rate + artic_accel)}
-        for mass, point, izz, turns in props["parts"]:
-            if turns:
-                base, d = pin - origin, point[:, :2] - pin
-            else:
-                base, d = np.zeros(2), point[:, :2] - origin
-            w, dw = spin[turns]
-            a = a_o + turn_rate[:, None] * _perp(base) - (turn**2)[:, None] * base
-            a = a + dw[:, None] * _perp(d) - (w**2)[:, None] * d
-            f = -mass[:, None] * a
-            r = point - com
-            force += f
-            roll -= r[:, 2] * f[:, 1]
-            pitch += r[:, 2] * f[:, 0]
-            yaw_moment += r[:, 0] * f[:, 1] - r[:, 1] * f[:, 0] - izz * dw
-        return force.T, roll, pitch, yaw_moment
+        out = np.empty((5, n))
+        planar_loads(props["rows"], TURNS, props["masses"], np.ascontiguousarray(artic_rate, float), turn, turn_rate,
+                     artic_accel, speed, along, origin[0], origin[1], *self.mass_model.pin, out)  # fmt: skip
+        return out[:2], out[2], out[3], out[4]
 
     def _implement_accelerations(self, cmd, link, h) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """Accelerations (x, z, m/s^2, front frame) of the implement's and payload's points from the cylinder
@@ -687,6 +628,15 @@ class ExtendedLoader(ReducedLoader):
         the pivot's height (m, above the ground datum), roll, pitch and axle roll (rad), absolute; ``hubs``: each
         wheel centre's height from equilibrium (m), on the ground R - compression at equilibrium. Three fixed-point
         passes (the wheel centres' heights from the pivot, zero in the built-in MJCF, enter through cos terms)."""
+        cached = self._hub_cache
+        if cached is not None and cached[0] is artic and cached[1] is hubs:  # the signals' and the poses' call
+            return cached[2]
+        pose = self._solve_hub_pose(artic, hubs)
+        self._hub_cache = (artic, hubs, pose)
+        return pose
+
+    def _solve_hub_pose(self, artic: np.ndarray, hubs: dict) -> tuple[np.ndarray, ...]:
+        """:meth:`_hub_pose`, computed."""
         p, g = self.params, self._hub_geometry
         n = len(artic)
         z = {w: p.tyre_radius[w] - self.compression[w] + np.broadcast_to(hubs[w], (n,)) for w in WHEELS}

@@ -94,3 +94,90 @@ def loads(artic, speed, yaw, lift, tilt, held, link, const: LoadConstants, h, ou
             pitch = pitch - lever * c * ax
             out[8 + j, i] = m * (g + az)
         out[10, i], out[11, i] = roll, pitch
+
+
+@njit(cache=True)
+def mass_properties(artic, points, turns, masses, inertias, pin_x, pin_y, axle_inertia, out) -> None:
+    """The extended variant's mass properties on the grid, in one pass. ``points`` (parts, 3, n): each rigid part's
+    centre (m, from the home centre of mass, rear-frame axes) with the front half at alpha = 0; ``turns`` (parts):
+    1 for a part of the front half, which turns by ``artic`` (rad) about the hinge at (``pin_x``, ``pin_y``) (m);
+    ``masses`` (parts, n) (kg); ``inertias`` (parts, 3, 3): each part's own inertia about its centre at alpha = 0
+    (kg m^2). Rows of ``out``: total mass (kg); centre of mass x, y, z (m); jx (about the centre of mass, less
+    ``axle_inertia``), jy, jz and jxy (the tensor's xy element) (kg m^2); then per part its turned centre x, y,
+    z (m) and its own yaw inertia (kg m^2)."""
+    parts, n = points.shape[0], artic.shape[0]
+    for i in range(n):
+        c, s = math.cos(artic[i]), math.sin(artic[i])
+        mass, mx, my, mz = 0.0, 0.0, 0.0, 0.0
+        for j in range(parts):
+            x, y, z = points[j, 0, i], points[j, 1, i], points[j, 2, i]
+            if turns[j]:
+                dx, dy = x - pin_x, y - pin_y
+                x, y = pin_x + c * dx - s * dy, pin_y + s * dx + c * dy
+            r = 8 + 4 * j
+            out[r, i], out[r + 1, i], out[r + 2, i] = x, y, z
+            out[r + 3, i] = inertias[j, 2, 2]
+            m = masses[j, i]
+            mass += m
+            mx += m * x
+            my += m * y
+            mz += m * z
+        cx, cy, cz = mx / mass, my / mass, mz / mass
+        jx, jy, jz, jxy = -axle_inertia, 0.0, 0.0, 0.0
+        for j in range(parts):
+            m, inertia = masses[j, i], inertias[j]
+            ixx, iyy, ixy = inertia[0, 0], inertia[1, 1], inertia[0, 1]
+            if turns[j]:  # R I R^T for R the turn about z
+                ixx = c * c * inertia[0, 0] - 2.0 * c * s * inertia[0, 1] + s * s * inertia[1, 1]
+                iyy = s * s * inertia[0, 0] + 2.0 * c * s * inertia[0, 1] + c * c * inertia[1, 1]
+                ixy = c * s * (inertia[0, 0] - inertia[1, 1]) + (c * c - s * s) * inertia[0, 1]
+            on = 1.0 if m > 0.0 else 0.0  # a part's own inertia only while it has its mass (the payload held)
+            r = 8 + 4 * j
+            dx, dy, dz = out[r, i] - cx, out[r + 1, i] - cy, out[r + 2, i] - cz
+            jx += on * ixx + m * (dy * dy + dz * dz)
+            jy += on * iyy + m * (dx * dx + dz * dz)
+            jz += on * inertia[2, 2] + m * (dx * dx + dy * dy)
+            jxy += on * ixy - m * dx * dy
+            out[r + 3, i] = on * inertia[2, 2]
+        out[0, i], out[1, i], out[2, i], out[3, i] = mass, cx, cy, cz
+        out[4, i], out[5, i], out[6, i], out[7, i] = jx, jy, jz, jxy
+
+
+@njit(cache=True)
+def planar_loads(props, turns, masses, artic_rate, turn, turn_rate, artic_accel, speed, along, origin_x, origin_y,
+                 pin_x, pin_y, out) -> None:  # fmt: skip
+    """The d'Alembert loads of the path's planar motion (see ``ExtendedLoader._planar_loads``) in one pass, from
+    the rows of :func:`mass_properties` ``props``, the parts' ``turns`` and ``masses``, the articulation's rate
+    and acceleration, the path's yaw rate and acceleration, its speed and acceleration, the rear axle's centre O and
+    the hinge from the home centre of mass. Rows of ``out``: force x, y (N), roll, pitch, yaw moments (N m)."""
+    n = speed.shape[0]
+    for i in range(n):
+        ax0, ay0 = along[i], speed[i] * turn[i]
+        w2, dw = turn[i] * turn[i], turn_rate[i]
+        wf = turn[i] + artic_rate[i]
+        wf2, dwf = wf * wf, turn_rate[i] + artic_accel[i]
+        cx, cy, cz = props[1, i], props[2, i], props[3, i]
+        fx_sum, fy_sum, roll, pitch, yaw = 0.0, 0.0, 0.0, 0.0, 0.0
+        for j in range(turns.shape[0]):
+            r = 8 + 4 * j
+            x, y, z = props[r, i], props[r + 1, i], props[r + 2, i]
+            if turns[j]:
+                bx, by = pin_x - origin_x, pin_y - origin_y
+                dx, dy = x - pin_x, y - pin_y
+                ax = ax0 - dw * by - w2 * bx - dwf * dy - wf2 * dx
+                ay = ay0 + dw * bx - w2 * by + dwf * dx - wf2 * dy
+                spin = dwf
+            else:
+                dx, dy = x - origin_x, y - origin_y
+                ax = ax0 - dw * dy - w2 * dx
+                ay = ay0 + dw * dx - w2 * dy
+                spin = dw
+            m = masses[j, i]
+            fx, fy = -m * ax, -m * ay
+            rx, ry, rz = x - cx, y - cy, z - cz
+            fx_sum += fx
+            fy_sum += fy
+            roll -= rz * fy
+            pitch += rz * fx
+            yaw += rx * fy - ry * fx - props[r + 3, i] * spin
+        out[0, i], out[1, i], out[2, i], out[3, i], out[4, i] = fx_sum, fy_sum, roll, pitch, yaw
