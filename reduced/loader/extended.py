@@ -2,34 +2,46 @@
 
 Against the ``paper`` variant (:mod:`.graph`, seed 000 as published) it adds, every number from the same MJCF:
 
-* **pose-dependent mass properties**: mass, centre of mass and roll/pitch inertia of the whole machine follow the
+* **pose-dependent mass properties**: mass, centre of mass and inertia of the whole machine follow the
   articulation, the linkage pose and the held payload (rear group fixed in the rear frame; front frame, front
   wheels, implement and payload turned about the articulation hinge; the implement's and payload's centres from
-  the planar linkage). The chassis junctions carry the velocities of that moving centre of mass; each I sits
-  behind an MTF of modulus sqrt(I0 / I(t)), so the effective inertia is I(t) with constant I elements.
+  the planar linkage; :func:`.loads.mass_properties`). The chassis junctions carry the velocities of the moving
+  centre of mass; each I sits behind an MTF of modulus sqrt(I0 / I(t)), so the effective inertia is I(t) with
+  constant I elements. Roll and pitch sit on the principal axes of the roll-pitch inertia: the articulated front
+  half's product of inertia couples them (jxy^2 / (jx jy) = 0.45 at the 40 degree limit, loaded).
 * **articulation about the hinge**: chassis axes are the rear frame's; the front wheel anchors turn by alpha
   about the articulation pin (not each half by alpha/2 about the centre of mass), and the lever arms are taken
   from the moving centre of mass (MTFs modulated by the inputs ``lever_x_<w>``, ``lever_y_<w>``). The oscillating
   axle's line is the rear frame's x axis.
-* **surge**: a fore-aft degree of freedom of the chassis, restrained at ground level (a point the centre of
-  mass's height below it) by the machine's fore-aft compliance: the drive line's damping at the contacts
-  (``drive_damping``) in series with the tyres' longitudinal spring-damper where the MJCF has one (joints
-  ``tyre_long_<w>``, see :func:`longitudinal_joints`). The machine's path acceleration enters as a d'Alembert
-  force on the surge, so its pitch moment arises at the ground, where the tyres react it.
-* **the drive line's lag on the path**: the path's speed follows the commanded one through M dv/dt = c (v_cmd - v)
-  (c the drive damping above, M the machine's mass), and the surge restraint takes the velocity relative to the
-  commanded motion, so the drive's force still acts at the ground (:meth:`ExtendedLoader._travel_speed`).
+* **surge, sway and yaw about the path**, each axle restrained at ground level under its centre, as the full
+  model's tyres do it (treads held by the contacts, :func:`tyre_joints`): along the axle by its two lateral tyre
+  springs and dampers (``tyre_lat_<w>``); along its heading by its drive line's damping at the contacts
+  (:func:`drive_damping`) and its wheels' spin damping (:func:`wheel_spin`), in series with its fore-aft tyre
+  springs (``tyre_long_<w>``). The rear axle's ground point follows the oscillating axle's roll (its lateral
+  force rolls the axle, so it moves load between the rear tyres); the chassis' yaw e from the path's heading
+  makes each axle's speed V_a along the path a lateral slip -V_a e. The path's planar d'Alembert loads (every
+  part's acceleration along the articulated path, its centripetal part included, :func:`.loads.planar_loads`)
+  act at the centre of mass, so their roll, pitch and yaw moments arise at the ground, where the tyres react them.
+* **the drive line's lag on the path**: the path's speed follows the drives' commands, axle by axle, through the
+  machine's and its wheels' spin inertia (:meth:`ExtendedLoader._travel_speed`): articulating slows the front
+  axle against its drive; each axle's restraint takes its speed on the path less its command, so the drives'
+  forces act at the ground.
+* **the tyres' vertical forces under the treads**: roll moves each contact across by the centre of mass's height
+  over the tread centres, the lateral tyre springs by their deflection.
+* **bump flanks**: each wheel's flank force (its static load times its effective road's slope) slows the path and
+  acts on its axle's treads, through the fore-aft tyre springs; a one-sided flank yaws the machine.
 * **the rear frame's pose from the wheel centres' heights**: heave, roll, pitch and the axle's roll follow from
   the four hub heights through the articulation hinge and the axle pivot, as the full model's joints make them
   (:meth:`ExtendedLoader._hub_pose`), not from the integrals of the chassis rates (no pose once the levers move).
-* the centre of mass moving in the frame as the implement moves: its rate (smooth part) enters every tyre's and
-  the surge restraint's relative velocity, the implement's and payload's accelerations relative to the frame
-  enter as d'Alembert moments about the centre of mass.
+* the centre of mass moving in the frame as the implement moves: its vertical rate (smooth part) enters every
+  tyre's relative velocity; the implement's and payload's accelerations relative to the frame enter as d'Alembert
+  forces and moments about the centre of mass.
 
-Neglected: products of inertia, the velocity jump the MTF-scaled inertias give at the payload's release (the
-machine is nearly at rest there), lateral tyre compliance and lateral tyre forces (no lateral degree of freedom),
-the flank's fore-aft force on a bump (the path does not slow there), the wheels' spin inertia in the drive lag
-(about 2 % of the mass).
+Neglected: the products of inertia with yaw (jxz^2 / (jx jz) < 2 %), the velocity jump the MTF-scaled inertias
+give at the payload's release (the machine is nearly at rest there), the articulation's compliance (the steering
+servo 10 times stiffer changes the full model by 0.2 %), the Coriolis terms of the path's turning frame on the
+perturbation (psi' against the ~6 rad/s sway-yaw mode), the flank force's dynamic part (static loads; the dynamic
+ones swing +-30 %), the wheels' gyroscopic moments.
 """
 
 from __future__ import annotations
@@ -61,7 +73,6 @@ TYRE_JOINT = "tyre_{axis}_{wheel}"  # the full model's tyre springs along the hu
 AXES = ("v", "u", "s", "wx", "wy", "wz")  # chassis junctions: heave, surge, sway, roll, pitch, yaw
 TILT = ("wx", "wy")  # roll and pitch: coupled through the product of inertia
 TURNS = np.array([0, 1, 1, 1], np.int64)  # the rigid parts (rear group, front group, implement, payload): front half?
-POINTS = ("implement", "payload")
 LATERAL = ("front", "rear")  # the axles' lateral restraints: the tyres' lateral springs, at ground level
 # the chassis rates that move each restraint's ground point through a modulated lever (inputs <way>_<axle>_<axis>);
 # the rear ones also move with the sway and the surge directly, and the lateral one with the axle's roll
@@ -195,8 +206,11 @@ class MassModel:
             pin=(float(pin[0]), float(pin[1])),
             drive_damping=drive_damping(m),
             spin=wheel_spin(m),
-            longitudinal={axle: (sum(joints[w][0] for w in ws), sum(joints[w][1] for w in ws))
-                          for axle in LATERAL if (ws := [w for w in joints if w[0] == axle[0]])},  # fmt: skip
+            longitudinal={
+                axle: (sum(joints[w][0] for w in ws), sum(joints[w][1] for w in ws))
+                for axle in LATERAL
+                if (ws := [w for w in joints if w[0] == axle[0]])
+            },  # fmt: skip
             rear_frame_com=tuple(float(v) for v in d.xipos[m.body("rear_frame").id] - d.xpos[m.body("rear_frame").id]),
             lateral={axle: (sum(k for k, _ in v), sum(c for _, c in v)) for axle, v in axles.items()},
         )
@@ -359,7 +373,9 @@ class ExtendedLoader(ReducedLoader):
     def __init__(self, params: LoaderParams, bumps=(), mass_model: MassModel | None = None) -> None:
         self.mass_model = mass_model or MassModel.from_mjcf(params.path)
         mm = self.mass_model
-        self._inertias = np.ascontiguousarray([mm.rear.inertia, mm.front.inertia, mm.implement_inertia, mm.payload_inertia])
+        self._inertias = np.ascontiguousarray(
+            [mm.rear.inertia, mm.front.inertia, mm.implement_inertia, mm.payload_inertia]
+        )
         zero = np.zeros(1)
         self._home = {k: float(v[0]) for k, v in self._mass_properties(params, zero, *self._rest(params)).items()
                       if k in ("mass", "jx", "jy", "jz")}  # fmt: skip
@@ -400,15 +416,35 @@ class ExtendedLoader(ReducedLoader):
         for j, centre in enumerate((mm.rear.com, mm.front.com)):
             points[j] = np.asarray(centre)[:, None]
         for j, (kx, kz) in ((2, ("implement_x", "implement_z")), (3, ("load_x", "load_z"))):
-            points[j, 0], points[j, 1], points[j, 2] = front[0] + link[POSE.index(kx)], front[1], front[2] + link[POSE.index(kz)]
+            points[j, 0], points[j, 1], points[j, 2] = (
+                front[0] + link[POSE.index(kx)],
+                front[1],
+                front[2] + link[POSE.index(kz)],
+            )
         m_p = p.payload_mass * held.astype(float)
         masses = np.empty((4, n))
-        masses[0], masses[1], masses[2], masses[3] = mm.rear.mass, mm.front.mass, p.linkage.boom_mass + p.linkage.bucket_mass, m_p
+        masses[0], masses[1], masses[2], masses[3] = (
+            mm.rear.mass,
+            mm.front.mass,
+            p.linkage.boom_mass + p.linkage.bucket_mass,
+            m_p,
+        )
         rows = np.empty((8 + 4 * 4, n))
         mass_properties(np.ascontiguousarray(artic, float), points, TURNS, masses, self._inertias, mm.pin[0], mm.pin[1],
                         p.axle.inertia, rows)  # fmt: skip
-        return {"mass": rows[0], "com": rows[1:4].T, "jx": rows[4], "jy": rows[5], "jz": rows[6], "jxy": rows[7],
-                "implement": rows[16:19].T, "payload": rows[20:23].T, "m_p": m_p, "rows": rows, "masses": masses}
+        return {
+            "mass": rows[0],
+            "com": rows[1:4].T,
+            "jx": rows[4],
+            "jy": rows[5],
+            "jz": rows[6],
+            "jxy": rows[7],
+            "implement": rows[16:19].T,
+            "payload": rows[20:23].T,
+            "m_p": m_p,
+            "rows": rows,
+            "masses": masses,
+        }
 
     def _home_inputs(self) -> dict[str, float]:
         lk = self.params.linkage
@@ -424,16 +460,17 @@ class ExtendedLoader(ReducedLoader):
         """The path's speed V (m/s, the rear axle's centre) as the velocity-servo drives give it. Each axle's drive
         line is a damper c_a at its contacts (:func:`drive_damping`) pulling the axle's speed along its heading to
         the command, and its wheels' spin damping a damper b_a pulling it to rest (:func:`wheel_spin`): the rear
-        axle's command is ``commanded`` V_c, the front one's V_c f(alpha_r) (the full model's drive law, f the front
-        axle's speed ratio of :func:`front_ratio`, alpha_r the steering request). On the path the front axle runs at V f(alpha) - e, e = lr lf sin(alpha) alpha' /
-        (lr cos(alpha) + lf) (articulating slows it), so the machine's mass M (payload while held) and its wheels'
-        spin inertia J (as a mass at the contacts) follow (M + J) dV/dt = c_r V_c - (c_r + b_r) V + f (c_f V_c
-        f(alpha_r) - (c_f + b_f) (V f - e)) (+ the bump flanks' force): a lag of (M + J) / (c_r + b_r + (c_f + b_f)
-        f^2), 0.31 s loaded in the built-in MJCF. What each axle's dampers then still pull, its speed on the path
-        less c_a / (c_a + b_a) of its command, enters its fore-aft restraint (``drive_slip_<axle>``), so the drives'
-        forces act at the ground, axle by axle."""
+        axle's command is ``commanded`` V_c, the front one's V_c f(alpha_r) (the full model's drive law, f the
+        front axle's speed ratio of :func:`front_ratio`, alpha_r the steering request). On the path the front axle
+        runs at V f(alpha) - e, e = lr lf sin(alpha) alpha' / (lr cos(alpha) + lf) (articulating slows it), so the
+        machine's mass M (payload while held) and its wheels' spin inertia J (as a mass at the contacts) follow
+        (M + J) dV/dt = c_r V_c - (c_r + b_r) V + f (c_f V_c f(alpha_r) - (c_f + b_f) (V f - e)) (+ the bump
+        flanks' force): a lag of (M + J) / (c_r + b_r + (c_f + b_f) f^2), 0.31 s loaded in the built-in MJCF. What
+        each axle's dampers then still pull, its speed on the path less c_a / (c_a + b_a) of its command, enters its
+        fore-aft restraint (``drive_slip_<axle>``), so the drives' forces act at the ground, axle by axle."""
         p, mm = self.params, self.mass_model
-        (cr, cf), (br, bf) = ((mm.drive_damping[a] for a in ("rear", "front")), (mm.spin[a][1] for a in ("rear", "front")))
+        cr, cf = (mm.drive_damping[a] for a in ("rear", "front"))
+        br, bf = (mm.spin[a][1] for a in ("rear", "front"))
         rate = self._artic_rate(cmd, h)
         request = cmd.artic + p.drives.steer_lag * rate if cmd.request is None else cmd.request
         ratio, ratio_cmd = front_ratio(p, cmd.artic), front_ratio(p, request)
@@ -501,9 +538,8 @@ class ExtendedLoader(ReducedLoader):
             grid["release_jump"] = jump
             smooth = np.where(cmd.held[:, None], com, com + jump)
         grid["com"], grid["jump"] = smooth, com - smooth
-        drift = np.empty_like(smooth)
-        for k in range(3):
-            gradient(np.ascontiguousarray(smooth[:, k]), h, drift[:, k])
+        drift = np.empty(len(smooth))  # the centre of mass's vertical rate in the frame (m/s)
+        gradient(np.ascontiguousarray(smooth[:, 2]), h, drift)
         out = {"scale_mass": np.sqrt(home["mass"] / mass), "scale_jz": np.sqrt(home["jz"] / props["jz"]),
                "weight": mass * p.gravity, **_principal(props["jx"], props["jxy"], props["jy"], home)}  # fmt: skip
         zero = np.zeros(len(speed))
@@ -516,7 +552,7 @@ class ExtendedLoader(ReducedLoader):
             if w[0] == "f":  # turned about the hinge
                 ax, ay = px + c * (ax - px) - s * (ay - py), py + s * (ax - px) + c * (ay - py)
             out[f"lever_x_{w}"], out[f"lever_y_{w}"] = ax - com[:, 0], ay - com[:, 1]
-            out[f"road_rate_{w}"] = rate[w] + drift[:, 2]
+            out[f"road_rate_{w}"] = rate[w] + drift
         height = p.com[2] + com[:, 2]  # the centre of mass above the ground (m)
         # the lateral restraints' levers: the front axle's ground point (x, y from the centre of mass, height
         # below it) along the front axle; the rear axle's centre and the pivot's height (the ground point then
