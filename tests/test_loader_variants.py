@@ -8,11 +8,15 @@ import numpy as np
 import pytest
 
 from bondbench.compare.cli import build_parser
+from bondbench.compare.loader import runs
 from bondbench.compare.machine import Setting
-from bondbench.compare.registry import get
+from bondbench.compare.registry import builtin, get
 from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import BondbenchError
 from bondbench.reduced.loader import VARIANTS, ExtendedLoader, ReducedLoader
+from bondbench.reduced.loader.extended import _principal
+from bondbench.reduced.loader.operator import kinematics
+from bondbench.reduced.loader.steering import path
 
 
 @pytest.fixture(scope="module")
@@ -82,7 +86,6 @@ def test_extended_static_loads_equal_the_paper_variant_at_home(extended):
 
 def test_the_loader_simulate_picks_the_variant(monkeypatch):
     machine = get("loader")
-    from bondbench.compare.registry import builtin
 
     scenario = builtin()["loader_static"]
     a = machine.simulate(scenario, "reduced", None, Setting(reduced="paper"))[1]
@@ -103,3 +106,66 @@ def test_report_notes_cost_every_variant_on_each_scenario_that_ran():
         assert cells[2].endswith("%") and float(cells[2][:-1]) < 5  # loader_static agrees in both variants
         assert int(cells[4]) >= 9 and int(cells[5]) > 0 and float(cells[6]) > 0
     assert get("loader").report_notes([]) == []
+
+
+@pytest.mark.parametrize("artic", [0.35, 0.6981])
+def test_extended_inertia_is_the_mjcf_tensor_of_the_articulated_machine(extended, artic):
+    """The extended variant's mass properties at articulation ``artic`` against MuJoCo's own kinematics of the same
+    pose (the front half turned by the hinge joint, the payload's free body turned with it about the pin): centre
+    of mass and the roll, pitch, yaw and roll-pitch product of inertia; and the graph's principal-axes moduli give
+    the chassis that tensor (T^-T diag(I_home) T^-1)."""
+    m = mujoco.MjModel.from_xml_path(str(model_path("loader", "scene.xml")))
+    d = mujoco.MjData(m)
+    mujoco.mj_kinematics(m, d)
+    pin = d.site("artic_pin").xpos.copy()
+    com0 = m.body_mass[1:] @ d.xipos[1:] / m.body_mass[1:].sum()
+    d.qpos[m.jnt_qposadr[m.joint("artic").id]] = artic
+    payload = m.jnt_qposadr[m.joint("payload").id]
+    c, s = np.cos(artic), np.sin(artic)
+    turn = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    d.qpos[payload : payload + 3] = pin + turn @ (d.qpos[payload : payload + 3] - pin)
+    quat = np.empty(4)
+    half = np.array([np.cos(artic / 2), 0.0, 0.0, np.sin(artic / 2)])
+    mujoco.mju_mulQuat(quat, half, d.qpos[payload + 3 : payload + 7].copy())
+    d.qpos[payload + 3 : payload + 7] = quat
+    mujoco.mj_kinematics(m, d)
+    mass = m.body_mass[1:]
+    com = mass @ d.xipos[1:] / mass.sum()
+    tensor = np.zeros((3, 3))
+    for b in range(1, m.nbody):
+        rot, r = d.ximat[b].reshape(3, 3), d.xipos[b] - com
+        tensor += rot @ np.diag(m.body_inertia[b]) @ rot.T + m.body_mass[b] * (r @ r * np.eye(3) - np.outer(r, r))
+    link, held = extended._rest(extended.params)
+    props = extended._mass_properties(extended.params, np.array([artic]), link, held)
+    np.testing.assert_allclose(props["com"][0], com - com0, atol=1e-5)  # the linkage solved, not read: ~2e-6 m
+    axle = extended.params.axle.inertia
+    assert props["jx"][0] + axle == pytest.approx(tensor[0, 0], rel=1e-5)
+    assert props["jy"][0] == pytest.approx(tensor[1, 1], rel=1e-5)
+    assert props["jz"][0] == pytest.approx(tensor[2, 2], rel=1e-5)
+    assert props["jxy"][0] == pytest.approx(tensor[0, 1], rel=1e-5)
+    assert tensor[0, 1] ** 2 > 0.1 * tensor[0, 0] * tensor[1, 1]  # the coupling the principal axes carry
+    moduli = _principal(props["jx"], props["jxy"], props["jy"], extended._home)
+    t = np.array([[moduli[f"tilt_{a}_{b}"][0] for b in ("wx", "wy")] for a in ("wx", "wy")])
+    inv = np.linalg.inv(t)
+    seen = inv.T @ np.diag([extended._home["jx"], extended._home["jy"]]) @ inv
+    np.testing.assert_allclose(seen, [[props["jx"][0], props["jxy"][0]], [props["jxy"][0], props["jy"][0]]], rtol=1e-9)
+
+
+def test_extended_front_axle_speed_is_the_paths(extended):
+    """Articulating slows the front axle: its speed along its heading on the integrated path (the front wheels'
+    mid-point, differentiated) is the drive lag's V f(alpha) - e while steering at the steering pump's rate."""
+    scenario = builtin()["loader_steer_rolling"]
+    loader, h = extended, 0.005
+    t = np.arange(0.0, 8.0, h)
+    u = runs.inputs(scenario)(t)
+    cmd = kinematics(loader.params, u, h)
+    grid: dict = {}
+    speed = loader._travel_speed(loader.travel_ratio * u["speed"], cmd, h, grid)
+    track = path(loader.params, speed, cmd.artic, h)
+    fx, fy = ((track.wheels["fl"][k] + track.wheels["fr"][k]) / 2 for k in (0, 1))
+    heading = track.yaw + cmd.artic
+    along = np.gradient(fx, h) * np.cos(heading) + np.gradient(fy, h) * np.sin(heading)
+    steering = (t > 1.5) & (t < 3.5)  # the articulation ramps at the pump's rate
+    slowed = speed[steering] - grid["axle_speed"]["front"][steering]
+    assert slowed.min() > 0.005 and slowed.max() > 0.05  # m/s: the front axle runs behind the rear one
+    np.testing.assert_allclose(grid["axle_speed"]["front"][steering], along[steering], atol=2e-3)
