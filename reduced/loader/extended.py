@@ -477,20 +477,27 @@ class ExtendedLoader(ReducedLoader):
         slow = p.lr * p.lf * np.sin(cmd.artic) * rate / (p.lr * np.cos(cmd.artic) + p.lf)
         commanded = np.ascontiguousarray(commanded, float)
         c = cr + br + (cf + bf) * ratio**2
+        # a step interface's stretch starts where the last one's values were: the speed (each pass's, on bumps),
+        # and each pass's path and road (grid["passes"] keeps them)
         start = grid.get("start") or {}
         if not np.all(c > 0):
             speed = commanded
         else:
             target = (cr * commanded + ratio * (cf * commanded * ratio_cmd + (cf + bf) * slow)) / c
             tau = (self._home["mass"] - p.payload_mass * (~cmd.held) + sum(j for j, _ in mm.spin.values())) / c
-            v0 = start.get("speed", math.nan)  # a step interface's stretch: the path's speed at its first sample
-            speed = _lag(target, tau, h, v0)
+            passes = start.get("passes") or ({}, {})
+            speed = _lag(target, tau, h, start.get("first_speed", start.get("speed", math.nan)))
             if len(self.profiles.x):  # on bumps: the flanks' fore-aft force slows the path (two fixed-point passes)
-                for _ in range(2):
-                    track = path(p, speed, cmd.artic, h, start.get("path"))
-                    grid["flank_wheels"] = self._flank_force(track, speed, h, start.get("road"))
-                    grid["flank"] = sum(grid["flank_wheels"].values())
-                    speed = _lag(target + grid["flank"] / c, tau, h, v0)
+                grid["first_speed"], grid["passes"] = speed, []
+                for before in passes:
+                    track = path(p, speed, cmd.artic, h, before.get("path"))
+                    wheels, height = self._flank_force(track, speed, h, before.get("road"))
+                    flank = sum(wheels.values())
+                    if "flank" in before:  # its first sample's slope is one-sided here, central in the last stretch
+                        flank[0] = before["flank"]
+                    speed = _lag(target + flank / c, tau, h, before.get("speed", math.nan))
+                    grid["flank"], grid["flank_wheels"] = flank, wheels
+                    grid["passes"].append({"track": track, "height": height, "speed": speed, "flank": flank})
         grid["axle_speed"] = {"rear": speed, "front": speed * ratio - slow}
         share = {a: mm.drive_damping[a] / (mm.drive_damping[a] + mm.spin[a][1]) for a in LATERAL}
         grid["drive_slip"] = {axle: grid["axle_speed"][axle] - commanded * scale * share[axle]
@@ -508,15 +515,16 @@ class ExtendedLoader(ReducedLoader):
         gradient(np.ascontiguousarray(cmd.artic, float), h, rate)
         return rate
 
-    def _flank_force(self, track, speed: np.ndarray, h: float, before: dict | None = None) -> dict[str, np.ndarray]:
+    def _flank_force(self, track, speed: np.ndarray, h: float, before: dict | None = None) -> tuple[dict, dict]:
         """Fore-aft force (N, forward +) of the bump flanks on each wheel along ``track``: the tyre's static load
         times the slope of its effective road along the travel, against the travel (the horizontal part of the
-        resting sphere's normal force); ``before``: the roads one sample before (see :func:`.steering.road`)."""
+        resting sphere's normal force); with the effective roads (m) it takes. ``before``: the roads one sample
+        before (see :func:`.steering.road`)."""
         height, rate = road(self.profiles, track, h, self.params.tyre_radius, RIGID_CONTACT, before)
         moving = np.abs(speed) > 0.05
         per_speed = np.divide(1.0, speed, out=np.zeros_like(speed), where=moving)
         static = self.static()
-        return {w: -static[f"tyre_load_{w}"] * rate[w] * per_speed for w in WHEELS}
+        return {w: -static[f"tyre_load_{w}"] * rate[w] * per_speed for w in WHEELS}, height
 
     def _grid_inputs(self, cmd, link, track, speed, rate, h, grid) -> dict[str, np.ndarray]:
         return self._extended_inputs(cmd, link, speed, rate, h, grid)
