@@ -599,6 +599,11 @@ class ExtendedLoader(ReducedLoader):
             roll = roll + d[:, 1] * fz - d[:, 2] * fy
             pitch = pitch + d[:, 2] * fx - d[:, 0] * fz
             yaw_moment = yaw_moment + d[:, 0] * fy - d[:, 1] * fx
+        # a flank's force is the horizontal part of a normal force through the tread sphere's centre: on the
+        # treads (at ground level) above, and so moved up to the sphere's centre by a pitch moment
+        heights = grid.get("height", {})
+        for w, part in flanks.items():
+            pitch = pitch + (p.tyre_radius[w] + heights.get(w, 0.0)) * part
         out["roll_moment"], out["pitch_moment"], out["yaw_moment"] = roll, pitch, yaw_moment
         return out
 
