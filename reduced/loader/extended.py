@@ -28,8 +28,9 @@ Against the ``paper`` variant (:mod:`.graph`, seed 000 as published) it adds, ev
   forces act at the ground.
 * **the tyres' vertical forces under the treads**: roll moves each contact across by the centre of mass's height
   over the tread centres, the lateral tyre springs by their deflection.
-* **bump flanks**: each wheel's flank force (its static load times its effective road's slope) slows the path and
-  acts on its axle's treads, through the fore-aft tyre springs; a one-sided flank yaws the machine.
+* **bump flanks**: each wheel's flank force (its static load times its effective road's slope, the horizontal part
+  of a normal force through the tread sphere's centre) slows the path and acts on its axle's treads, through the
+  fore-aft tyre springs, at the sphere's centre's height; a one-sided flank yaws the machine.
 * **the rear frame's pose from the wheel centres' heights**: heave, roll, pitch and the axle's roll follow from
   the four hub heights through the articulation hinge and the axle pivot, as the full model's joints make them
   (:meth:`ExtendedLoader._hub_pose`), not from the integrals of the chassis rates (no pose once the levers move).
