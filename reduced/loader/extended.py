@@ -335,6 +335,36 @@ def _tilt(roll: np.ndarray, pitch: np.ndarray, point: tuple[float, float, float]
 
 
 @njit(cache=True)
+def _hub_pose_kernel(artic, z, geometry, out) -> None:  # pragma: no cover - compiled
+    """Per sample, :meth:`ExtendedLoader._hub_pose`: rows of ``z`` the wheel centres' heights (m; WHEELS order),
+    rows of ``geometry`` fl, fr, the pin, rl, rr (x, y, z from the rear frame's origin at qpos0, m); rows of ``out``
+    the pivot's height (m), roll, pitch and axle roll (rad). Three fixed-point passes."""
+    px, py = geometry[2, 0], geometry[2, 1]
+    half = 0.5 * (geometry[3, 1] - geometry[4, 1])
+    rear_x, rear_z = 0.5 * (geometry[3, 0] + geometry[4, 0]), 0.5 * (geometry[3, 2] + geometry[4, 2])
+    hl, hr = geometry[0, 2], geometry[1, 2]
+    for i in range(artic.shape[0]):
+        c, s = math.cos(artic[i]), math.sin(artic[i])
+        dxl, dyl = geometry[0, 0] - px, geometry[0, 1] - py
+        dxr, dyr = geometry[1, 0] - px, geometry[1, 1] - py
+        xl, yl = px + c * dxl - s * dyl, py + s * dxl + c * dyl
+        xr, yr = px + c * dxr - s * dyr, py + s * dxr + c * dyr
+        zl, zr, zrl, zrr = z[0, i], z[1, i], z[2, i], z[3, i]
+        roll, pitch, axle, z0 = 0.0, 0.0, 0.0, 0.0
+        det = -xl * yr + xr * yl
+        for _ in range(3):
+            cp = math.cos(pitch)
+            z0 = 0.5 * (zrl + zrr) + math.sin(pitch) * rear_x - cp * math.cos(roll + axle) * rear_z
+            # z_w - z0 - cos(pitch) cos(roll) z_w0 = -x_w sin(pitch) + y_w cos(pitch) sin(roll), w = fl, fr
+            bl = zl - z0 - cp * math.cos(roll) * hl
+            br = zr - z0 - cp * math.cos(roll) * hr
+            pitch = math.asin(min(max((bl * yr - br * yl) / det, -1.0), 1.0))
+            roll = math.asin(min(max((-xl * br + xr * bl) / det / math.cos(pitch), -1.0), 1.0))
+            axle = math.asin(min(max((zrl - zrr) / (2.0 * half * math.cos(pitch)), -1.0), 1.0)) - roll
+        out[0, i], out[1, i], out[2, i], out[3, i] = z0, roll, pitch, axle
+
+
+@njit(cache=True)
 def _lag(u: np.ndarray, tau: np.ndarray, h: float, v0: float) -> np.ndarray:  # pragma: no cover - compiled
     """First-order lag tau dv/dt = u - v from v = ``v0`` (NaN: u[0]), trapezoidal on a grid of step ``h`` s."""
     v = np.empty_like(u)
@@ -686,32 +716,16 @@ class ExtendedLoader(ReducedLoader):
         return pose
 
     def _solve_hub_pose(self, artic: np.ndarray, hubs: dict) -> tuple[np.ndarray, ...]:
-        """:meth:`_hub_pose`, computed."""
+        """:meth:`_hub_pose`, computed (:func:`_hub_pose_kernel`)."""
         p, g = self.params, self._hub_geometry
         n = len(artic)
-        z = {w: p.tyre_radius[w] - self.compression[w] + np.broadcast_to(hubs[w], (n,)) for w in WHEELS}
-        c, s = np.cos(artic), np.sin(artic)
-        front = {}
-        for w in ("fl", "fr"):
-            dx, dy = g[w][0] - g["pin"][0], g[w][1] - g["pin"][1]
-            front[w] = (g["pin"][0] + c * dx - s * dy, g["pin"][1] + s * dx + c * dy, g[w][2])
-        half = 0.5 * (g["rl"][1] - g["rr"][1])
-        rear = (0.5 * (g["rl"][0] + g["rr"][0]), 0.0, 0.5 * (g["rl"][2] + g["rr"][2]))  # mean rear centre
-        roll, pitch, axle = np.zeros(n), np.zeros(n), np.zeros(n)
-        for _ in range(3):
-            cp = np.cos(pitch)
-            z0 = 0.5 * (z["rl"] + z["rr"]) + np.sin(pitch) * rear[0] - cp * np.cos(roll + axle) * rear[2]
-            # z_w - z0 - cos(pitch) cos(roll) z_w0 = -x_w sin(pitch) + y_w cos(pitch) sin(roll), w = fl, fr
-            (xl, yl, hl), (xr, yr, hr) = front["fl"], front["fr"]
-            bl = z["fl"] - z0 - cp * np.cos(roll) * hl
-            br = z["fr"] - z0 - cp * np.cos(roll) * hr
-            det = -xl * yr + xr * yl
-            sin_pitch = (bl * yr - br * yl) / det
-            cos_sin_roll = (-xl * br + xr * bl) / det
-            pitch = np.arcsin(np.clip(sin_pitch, -1.0, 1.0))
-            roll = np.arcsin(np.clip(cos_sin_roll / np.cos(pitch), -1.0, 1.0))
-            axle = np.arcsin(np.clip((z["rl"] - z["rr"]) / (2.0 * half * np.cos(pitch)), -1.0, 1.0)) - roll
-        return z0, roll, pitch, axle
+        z = np.empty((len(WHEELS), n))
+        for k, w in enumerate(WHEELS):
+            z[k] = p.tyre_radius[w] - self.compression[w] + np.broadcast_to(hubs[w], (n,))
+        geometry = np.array([[*g["fl"]], [*g["fr"]], [*g["pin"], 0.0], [*g["rl"]], [*g["rr"]]], float)
+        out = np.empty((4, n))
+        _hub_pose_kernel(np.ascontiguousarray(artic, float), z, geometry, out)
+        return out[0], out[1], out[2], out[3]
 
     def anchors(self, alpha: float) -> dict[str, tuple[float, float]]:
         """Wheel anchor (x, y) from the home centre of mass (m, rear-frame axes) at articulation ``alpha`` (rad):
