@@ -386,7 +386,8 @@ def _principal(jx: np.ndarray, jxy: np.ndarray, jy: np.ndarray, home: dict[str, 
     (tan 2 theta = 2 jxy / (jx - jy), axis 1 the one nearer roll) with inertias I1, I2, on I elements of the home
     pose's ``jx``, ``jy`` (where jxy = 0): chassis (wx, wy) = R(theta) diag(k1, k2) (core.wx, core.wy), k_i =
     sqrt(I_i home / I_i), so that the chassis sees R diag(I1, I2) R^T, the tensor."""
-    theta = 0.5 * np.arctan(2.0 * jxy / (jx - jy))
+    with np.errstate(divide="ignore", invalid="ignore"):  # jx = jy: 45 degrees, or none without a product
+        theta = np.where(jxy == 0.0, 0.0, 0.5 * np.arctan(2.0 * jxy / (jx - jy)))
     c, s = np.cos(theta), np.sin(theta)
     i1 = c * c * jx + 2.0 * s * c * jxy + s * s * jy
     i2 = s * s * jx - 2.0 * s * c * jxy + c * c * jy
