@@ -169,3 +169,41 @@ def test_extended_front_axle_speed_is_the_paths(extended):
     slowed = speed[steering] - grid["axle_speed"]["front"][steering]
     assert slowed.min() > 0.005 and slowed.max() > 0.05  # m/s: the front axle runs behind the rear one
     np.testing.assert_allclose(grid["axle_speed"]["front"][steering], along[steering], atol=2e-3)
+
+
+def test_extended_steady_turn_ground_forces_are_the_centripetal_force(extended, monkeypatch):
+    """In a steady turn at working speed, the horizontal forces the extended variant's ground restraints put on the
+    machine (each axle's lateral tyre springs along its axle, its drive line along its heading) add up to the
+    machine's mass times its centre of mass's centripetal acceleration about the turn's centre: the crossing of
+    the two axles' lines (steady articulated-steering kinematics), omega = V sin(alpha) / (lr cos(alpha) + lf)."""
+    scenario = builtin()["loader_artic_30_working_loaded"]
+    grabbed = {}
+    simulate = extended.system.simulate
+
+    def grab(*args, **kwargs):
+        grabbed["run"] = simulate(*args, **kwargs)
+        return grabbed["run"]
+
+    monkeypatch.setattr(extended.system, "simulate", grab)
+    result = extended.simulate(runs.inputs(scenario), scenario.duration, sample_rate=scenario.sample_rate)
+    run, out = grabbed["run"], {name: j for j, name in enumerate(extended.system.outputs)}
+    tail = slice(-50, None)  # the last second: steady
+    alpha = float(np.mean(result.signals["artic"][tail]))
+    speed = float(
+        np.mean(np.hypot(np.gradient(result.signals["x"], result.t), np.gradient(result.signals["y"], result.t))[tail])
+    )
+    p, c, s = extended.params, np.cos(alpha), np.sin(alpha)
+    # effort on each restraint's junction opposes the machine there: the machine feels minus it, along the direction
+    force = np.zeros(2)
+    for name, direction in (("lat_front", (-s, c)), ("lat_rear", (0.0, 1.0)), ("long_front", (c, s)),
+                            ("long_rear", (1.0, 0.0))):  # fmt: skip
+        force -= float(np.mean(run.y[tail, out[f"{name}.force"]])) * np.array(direction)
+    omega = speed * s / (p.lr * c + p.lf)
+    # the turn's centre, from the rear axle's centre O on its axle line: distance (lf + lr cos) / sin
+    centre = np.array([0.0, (p.lf + p.lr * c) / s])
+    link, held = extended._rest(p)
+    props = extended._mass_properties(p, np.array([alpha]), link, held)
+    com = props["com"][0, :2] - (np.array(p.rear_frame_origin[:2]) - np.array(p.com[:2]))  # from O
+    expected = props["mass"][0] * omega**2 * (centre - com)
+    np.testing.assert_allclose(force, expected, rtol=0, atol=0.01 * np.linalg.norm(expected))  # 0.4 % measured
+    assert np.linalg.norm(expected) > 1e4  # N: a real centripetal load at 2 m/s
