@@ -2,34 +2,47 @@
 
 Against the ``paper`` variant (:mod:`.graph`, seed 000 as published) it adds, every number from the same MJCF:
 
-* **pose-dependent mass properties**: mass, centre of mass and roll/pitch inertia of the whole machine follow the
+* **pose-dependent mass properties**: mass, centre of mass and inertia of the whole machine follow the
   articulation, the linkage pose and the held payload (rear group fixed in the rear frame; front frame, front
   wheels, implement and payload turned about the articulation hinge; the implement's and payload's centres from
-  the planar linkage). The chassis junctions carry the velocities of that moving centre of mass; each I sits
-  behind an MTF of modulus sqrt(I0 / I(t)), so the effective inertia is I(t) with constant I elements.
+  the planar linkage; :func:`.loads.mass_properties`). The chassis junctions carry the velocities of the moving
+  centre of mass; each I sits behind an MTF of modulus sqrt(I0 / I(t)), so the effective inertia is I(t) with
+  constant I elements. Roll and pitch sit on the principal axes of the roll-pitch inertia: the articulated front
+  half's product of inertia couples them (jxy^2 / (jx jy) = 0.45 at the 40 degree limit, loaded).
 * **articulation about the hinge**: chassis axes are the rear frame's; the front wheel anchors turn by alpha
   about the articulation pin (not each half by alpha/2 about the centre of mass), and the lever arms are taken
   from the moving centre of mass (MTFs modulated by the inputs ``lever_x_<w>``, ``lever_y_<w>``). The oscillating
   axle's line is the rear frame's x axis.
-* **surge**: a fore-aft degree of freedom of the chassis, restrained at ground level (a point the centre of
-  mass's height below it) by the machine's fore-aft compliance: the drive line's damping at the contacts
-  (``drive_damping``) in series with the tyres' longitudinal spring-damper where the MJCF has one (joints
-  ``tyre_long_<w>``, see :func:`longitudinal_joints`). The machine's path acceleration enters as a d'Alembert
-  force on the surge, so its pitch moment arises at the ground, where the tyres react it.
-* **the drive line's lag on the path**: the path's speed follows the commanded one through M dv/dt = c (v_cmd - v)
-  (c the drive damping above, M the machine's mass), and the surge restraint takes the velocity relative to the
-  commanded motion, so the drive's force still acts at the ground (:meth:`ExtendedLoader._travel_speed`).
+* **surge, sway and yaw about the path**, each axle restrained at ground level under its centre, as the full
+  model's tyres do it (treads held by the contacts, :func:`tyre_joints`): along the axle by its two lateral tyre
+  springs and dampers (``tyre_lat_<w>``); along its heading by its drive line's damping at the contacts
+  (:func:`drive_damping`) and its wheels' spin damping (:func:`wheel_spin`), in series with its fore-aft tyre
+  springs (``tyre_long_<w>``). The rear axle's ground point follows the oscillating axle's roll (its lateral
+  force rolls the axle, so it moves load between the rear tyres); the chassis' yaw e from the path's heading
+  makes each axle's speed V_a along the path a lateral slip -V_a e. The path's planar d'Alembert loads (every
+  part's acceleration along the articulated path, its centripetal part included, :func:`.loads.planar_loads`)
+  act at the centre of mass, so their roll, pitch and yaw moments arise at the ground, where the tyres react them.
+* **the drive line's lag on the path**: the path's speed follows the drives' commands, axle by axle, through the
+  machine's and its wheels' spin inertia (:meth:`ExtendedLoader._travel_speed`): articulating slows the front
+  axle against its drive; each axle's restraint takes its speed on the path less its command, so the drives'
+  forces act at the ground.
+* **the tyres' vertical forces under the treads**: roll moves each contact across by the centre of mass's height
+  over the tread centres, the lateral tyre springs by their deflection.
+* **bump flanks**: each wheel's flank force (its static load times its effective road's slope, the horizontal part
+  of a normal force through the tread sphere's centre) slows the path and acts on its axle's treads, through the
+  fore-aft tyre springs, at the sphere's centre's height; a one-sided flank yaws the machine.
 * **the rear frame's pose from the wheel centres' heights**: heave, roll, pitch and the axle's roll follow from
   the four hub heights through the articulation hinge and the axle pivot, as the full model's joints make them
   (:meth:`ExtendedLoader._hub_pose`), not from the integrals of the chassis rates (no pose once the levers move).
-* the centre of mass moving in the frame as the implement moves: its rate (smooth part) enters every tyre's and
-  the surge restraint's relative velocity, the implement's and payload's accelerations relative to the frame
-  enter as d'Alembert moments about the centre of mass.
+* the centre of mass moving in the frame as the implement moves: its vertical rate (smooth part) enters every
+  tyre's relative velocity; the implement's and payload's accelerations relative to the frame enter as d'Alembert
+  forces and moments about the centre of mass.
 
-Neglected: products of inertia, the velocity jump the MTF-scaled inertias give at the payload's release (the
-machine is nearly at rest there), lateral tyre compliance and lateral tyre forces (no lateral degree of freedom),
-the flank's fore-aft force on a bump (the path does not slow there), the wheels' spin inertia in the drive lag
-(about 2 % of the mass).
+Neglected: the products of inertia with yaw (jxz^2 / (jx jz) < 2 %), the velocity jump the MTF-scaled inertias
+give at the payload's release (the machine is nearly at rest there), the articulation's compliance (the steering
+servo 10 times stiffer changes the full model by 0.2 %), the Coriolis terms of the path's turning frame on the
+perturbation (psi' against the ~6 rad/s sway-yaw mode), the flank force's dynamic part (static loads; the dynamic
+ones swing +-30 %), the wheels' gyroscopic moments.
 """
 
 from __future__ import annotations
@@ -43,6 +56,7 @@ import numpy as np
 from numba import njit
 
 from bondbench.mjcf import model_path
+from bondbench.mjcf.errors import ModelFileError
 from bondbench.mjcf.files import compile_file
 from bondbench.mjcf.names import WHEELS
 
@@ -50,47 +64,84 @@ from ..bondgraph import BondGraph
 from ..vehicle import tyre
 from .graph import AXLE_DAMPING, AXLE_LAW
 from .linkage import POSE
-from .loads import gradient
+from .loads import gradient, mass_properties, planar_loads
 from .model import RIGID_CONTACT, ReducedLoader
 from .operator import Kinematics
 from .params import LoaderParams, _inertia_about, _Parts, _subtree
 from .steering import path, road
 
-LONG_JOINT = "tyre_long_{wheel}"  # the full model's longitudinal tyre joints (slide, stiffness/damping)
-AXES = ("v", "u", "wx", "wy")  # chassis junctions: heave, surge, roll, pitch
-POINTS = ("implement", "payload")
+TYRE_JOINT = "tyre_{axis}_{wheel}"  # the full model's tyre springs along the hub's axes (slide, stiffness/damping)
+AXES = ("v", "u", "s", "wx", "wy", "wz")  # chassis junctions: heave, surge, sway, roll, pitch, yaw
+TILT = ("wx", "wy")  # roll and pitch: coupled through the product of inertia
+TURNS = np.array([0, 1, 1, 1], np.int64)  # the rigid parts (rear group, front group, implement, payload): front half?
+LATERAL = ("front", "rear")  # the axles' lateral restraints: the tyres' lateral springs, at ground level
+# the chassis rates that move each restraint's ground point through a modulated lever (inputs <way>_<axle>_<axis>);
+# the rear ones also move with the sway and the surge directly, and the lateral one with the axle's roll
+RESTRAINT_AXES = {"lat_front": ("u", "s", "wx", "wy", "wz"), "long_front": ("u", "s", "wx", "wy", "wz"),
+                  "lat_rear": ("wx", "wz"), "long_rear": ("wy", "wz")}  # fmt: skip
 
 
-def longitudinal_joints(m: mujoco.MjModel) -> dict[str, tuple[float, float]]:
-    """Per wheel: (stiffness N/m, damping N s/m) of its longitudinal tyre joint ``tyre_long_<w>``; empty when the
-    MJCF has none (then the drive line alone restrains the surge). The one place that names these joints."""
+def tyre_joints(m: mujoco.MjModel, axis: str) -> dict[str, tuple[float, float]]:
+    """Per wheel: (stiffness N/m, damping N s/m) of its tyre joint ``tyre_<axis>_<w>`` (``axis`` long or lat);
+    empty when the MJCF has none. The one place that names these joints."""
     out = {}
     for w in WHEELS:
-        j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, LONG_JOINT.format(wheel=w))
+        j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, TYRE_JOINT.format(axis=axis, wheel=w))
         if j >= 0:
             out[w] = (float(m.jnt_stiffness[j]), float(m.dof_damping[m.jnt_dofadr[j]]))
     return out
 
 
-def drive_damping(m: mujoco.MjModel) -> float:
-    """Fore-aft damping (N s/m) at the contacts of the velocity-servo drives: a drive of gain kv on a fixed
-    tendon sum_j a_j q_j of wheel spins resists a common hub velocity v (each wheel rolling at v/R_j) with
-    kv (sum_j a_j / R_j)^2, R_j the wheel's tyre sphere radius. Summed over the drives."""
-    total = 0.0
+def longitudinal_joints(m: mujoco.MjModel) -> dict[str, tuple[float, float]]:
+    """Per wheel: (stiffness N/m, damping N s/m) of its longitudinal tyre joint ``tyre_long_<w>``; empty when the
+    MJCF has none (then the drive line alone restrains the surge)."""
+    return tyre_joints(m, "long")
+
+
+def wheel_spin(m: mujoco.MjModel) -> dict[str, tuple[float, float]]:
+    """Per axle (``front``, ``rear``): the wheels' spin inertia and spin damping as seen at their contacts, sum of
+    J / R^2 (kg) and b / R^2 (N s/m) over the axle's wheels: J the spin joint ``wheel_<w>_spin``'s armature plus
+    its body's inertia about the joint's axis (kg m^2), b its damping (N m s/rad), R the tyre sphere's radius."""
+    out = dict.fromkeys(LATERAL, (0.0, 0.0))
+    for w in WHEELS:
+        j = m.joint(f"wheel_{w}_spin").id
+        b, dof = m.jnt_bodyid[j], m.jnt_dofadr[j]
+        rot = np.empty(9)
+        mujoco.mju_quat2Mat(rot, m.body_iquat[b])
+        axis = rot.reshape(3, 3).T @ m.jnt_axis[j]  # the joint's axis in the body's principal axes
+        inertia = float(m.dof_armature[dof] + axis @ (m.body_inertia[b] * axis))
+        radius = float(m.geom(f"tyre_{w}").size[0])
+        axle = next(a for a in LATERAL if a[0] == w[0])
+        mass, damping = out[axle]
+        out[axle] = (mass + inertia / radius**2, damping + float(m.dof_damping[dof]) / radius**2)
+    return out
+
+
+def drive_damping(m: mujoco.MjModel) -> dict[str, float]:
+    """Fore-aft damping (N s/m) at the contacts of the velocity-servo drives, per axle (``front``, ``rear``): a
+    drive of gain kv on a fixed tendon sum_j a_j q_j of wheel spins resists a common hub velocity v (each wheel
+    rolling at v/R_j) with kv (sum_j a_j / R_j)^2, R_j the wheel's tyre sphere radius; a drive on both axles'
+    wheels is shared between them in proportion to their a_j / R_j."""
+    out = dict.fromkeys(LATERAL, 0.0)
+    axle_of = {m.body(f"tread_{w}").id: next(a for a in LATERAL if a[0] == w[0]) for w in WHEELS}
     for i in range(m.nu):
         if m.actuator_trntype[i] != mujoco.mjtTrn.mjTRN_TENDON or not m.actuator_biasprm[i][2] < 0:
             continue
         t = m.actuator_trnid[i][0]
         a, n = m.tendon_adr[t], m.tendon_num[t]
-        lever = 0.0
+        levers = dict.fromkeys(LATERAL, 0.0)
         for k in range(a, a + n):
             body = m.jnt_bodyid[m.wrap_objid[k]]
             sphere = mujoco.mjtGeom.mjGEOM_SPHERE
             spheres = [g for g in range(m.ngeom) if m.geom_bodyid[g] == body and m.geom_type[g] == sphere
                        and m.geom_contype[g]]  # fmt: skip
-            lever += m.wrap_prm[k] / float(m.geom_size[spheres[0]][0]) if spheres else 0.0
-        total += -m.actuator_biasprm[i][2] * m.actuator_gear[i][0] ** 2 * lever**2
-    return total
+            if spheres and body in axle_of:
+                levers[axle_of[body]] += m.wrap_prm[k] / float(m.geom_size[spheres[0]][0])
+        lever = sum(levers.values())
+        for axle, part in levers.items():
+            if lever:
+                out[axle] += -m.actuator_biasprm[i][2] * m.actuator_gear[i][0] ** 2 * lever * part
+    return out
 
 
 @dataclass(frozen=True)
@@ -107,17 +158,19 @@ class Group:
 class MassModel:
     """What the extended variant reads beyond :class:`LoaderParams`: the rear and front fixed groups, the
     implement's and payload's own inertias, the articulation pin (x, y from the centre of mass), the surge
-    restraint and the tyre's fore-aft spring (None: not in the MJCF)."""
+    restraint, the tyre's fore-aft spring (None: not in the MJCF) and each axle's lateral tyre springs (the sum
+    of its two wheels' ``tyre_lat_<w>``: stiffness N/m, damping N s/m)."""
 
     rear: Group
     front: Group
     implement_inertia: np.ndarray
     payload_inertia: np.ndarray
     pin: tuple[float, float]
-    drive_damping: float
-    long_stiffness: float | None
-    long_damping: float
+    drive_damping: dict[str, float]  # "front", "rear" -> the axle's drive line damping at the contacts (N s/m)
+    spin: dict[str, tuple[float, float]]  # the axle's wheel spin inertia (kg) and damping (N s/m) at the contacts
+    longitudinal: dict[str, tuple[float, float]]  # the axle's fore-aft tyre stiffness, damping (none: not in MJCF)
     rear_frame_com: tuple[float, float, float]  # the rear frame body's centre of mass from its origin (m)
+    lateral: dict[str, tuple[float, float]]  # "front", "rear" -> the axle's lateral tyre stiffness, damping
 
     @classmethod
     def from_mjcf(cls, path: str | Path | None = None) -> MassModel:
@@ -140,6 +193,11 @@ class MassModel:
 
         implement = group(parts.boom + parts.bucket)
         joints = longitudinal_joints(m)
+        lateral = tyre_joints(m, "lat")
+        axles = {axle: [lateral[w] for w in WHEELS if w[0] == axle[0] and w in lateral] for axle in LATERAL}
+        if any(len(springs) != 2 or not sum(k for k, _ in springs) > 0 for springs in axles.values()):
+            raise ModelFileError(f"{path}: the extended reduced loader needs lateral tyre springs tyre_lat_<w> with "
+                                 f"stiffness > 0 on every wheel ({lateral})")  # fmt: skip
         pin = d.site("artic_pin").xpos - com
         return cls(
             rear=group(rear),
@@ -148,32 +206,50 @@ class MassModel:
             payload_inertia=group([parts.payload]).inertia,
             pin=(float(pin[0]), float(pin[1])),
             drive_damping=drive_damping(m),
-            long_stiffness=sum(k for k, _ in joints.values()) if joints else None,
-            long_damping=sum(c for _, c in joints.values()),
+            spin=wheel_spin(m),
+            longitudinal={
+                axle: (sum(joints[w][0] for w in ws), sum(joints[w][1] for w in ws))
+                for axle in LATERAL
+                if (ws := [w for w in joints if w[0] == axle[0]])
+            },  # fmt: skip
             rear_frame_com=tuple(float(v) for v in d.xipos[m.body("rear_frame").id] - d.xpos[m.body("rear_frame").id]),
+            lateral={axle: (sum(k for k, _ in v), sum(c for _, c in v)) for axle, v in axles.items()},
         )
 
 
 def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float]) -> BondGraph:
     """The extended variant's bond graph; ``home`` gives the mass properties at the home pose (the constant
-    I elements: ``mass``, ``jx``, ``jy``)."""
+    I elements: ``mass``, ``jx``, ``jy``, ``jz``)."""
     g = BondGraph("reduced loader (extended)")
-    inertias = {"v": home["mass"], "u": home["mass"], "wx": home["jx"], "wy": home["jy"]}
-    scale = {"v": "scale_mass", "u": "scale_mass", "wx": "scale_jx", "wy": "scale_jy"}
+    inertias = {"v": home["mass"], "u": home["mass"], "s": home["mass"], "wx": home["jx"], "wy": home["jy"],
+                "wz": home["jz"]}  # fmt: skip
+    scale = {"v": "scale_mass", "u": "scale_mass", "s": "scale_mass", "wz": "scale_jz"}
     for axis in AXES:
         g.one(f"chassis.{axis}")
         g.one(f"core.{axis}")
         g.bond(f"core.{axis}", g.i(f"chassis.I_{axis}", inertias[axis]))
+        if axis in TILT:
+            continue
         mtf = g.mtf(f"chassis.scale_{axis}", "k", signals={"k": scale[axis]})
         g.bond(f"core.{axis}", mtf)
         g.bond(mtf, f"chassis.{axis}")
+    # roll and pitch: the I's on the principal axes of the roll-pitch inertia (the articulated front half's
+    # product of inertia turns them), each chassis rate the sum of the two, turned and scaled (inputs tilt_<i><j>)
+    for axis in TILT:
+        g.bond(g.zero(f"tilt.{axis}"), f"chassis.{axis}")
+        for core in TILT:
+            mtf = g.mtf(f"tilt.{axis}_{core}", "k", signals={"k": f"tilt_{axis}_{core}"})
+            g.bond(f"core.{core}", mtf)
+            g.bond(mtf, f"tilt.{axis}")
     g.sensor("chassis.heave", "chassis.v")
     g.sensor("chassis.surge", "chassis.u")
     g.sensor("chassis.roll", "chassis.wx")
     g.sensor("chassis.pitch", "chassis.wy")
+    g.sensor("chassis.yaw", "chassis.wz")  # the chassis' yaw from the path's heading (rad)
     g.bond("chassis.v", g.se("weight", "weight"))
-    g.bond(g.se("surge_force", "surge_force"), "chassis.u")
-    for axis, moment in (("wx", "roll_moment"), ("wy", "pitch_moment")):
+    for axis, force in (("u", "surge_force"), ("s", "sway_force")):
+        g.bond(g.se(force, force), f"chassis.{axis}")
+    for axis, moment in (("wx", "roll_moment"), ("wy", "pitch_moment"), ("wz", "yaw_moment")):
         g.bond(g.se(moment, moment), f"chassis.{axis}")
 
     a = p.axle
@@ -188,40 +264,66 @@ def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float])
     damping = {"c": a.damping, "cl": a.limit_damping, "lim": a.limit}
     g.bond("axle.rel", g.r("axle.c", law=AXLE_DAMPING, params=damping, signals={"th": "axle.angle"}))
 
+    # each tyre's vertical force acts under its tread's centre: the roll r moves that point across by d r (d the
+    # centre of mass's height over the tread centres, ``roll_drop_<axle>``; the rear one through the axle pivot)
+    # and the lateral tyre springs by their deflection (the treads stay where the contacts hold them)
     for w in WHEELS:
+        axle = next(a for a in LATERAL if a[0] == w[0])
         add = g.zero(f"sum_{w}")
         g.bond("chassis.v", add)
-        for axis, modulus in (("wx", "y"), ("wy", "-x")):
-            lever = g.mtf(f"lever_{axis}_{w}", modulus, signals={"x": f"lever_x_{w}", "y": f"lever_y_{w}"})
+        across = {"y": f"lever_y_{w}", "d": f"roll_drop_{axle}", "r": "chassis.roll", "q": f"lat_{axle}.shift"}
+        for axis, modulus, signals in (("wx", "y + d*r - q", across), ("wy", "-x", {"x": f"lever_x_{w}"})):
+            lever = g.mtf(f"lever_{axis}_{w}", modulus, signals=signals)
             g.bond(f"chassis.{axis}", lever)
             g.bond(lever, add)
         if w[0] == "r":
-            side = g.tf(f"axle.arm_{w}", a.half_track if w[1] == "l" else -a.half_track)
+            arm = a.half_track if w[1] == "l" else -a.half_track
+            side = g.mtf(f"axle.arm_{w}", "s - q", params={"s": arm}, signals={"q": "lat_rear.shift"})
             g.bond("axle.rel", side)
             g.bond(side, add)
         g.bond(add, g.one(f"p_{w}"))
         g.add(f"tyre_{w}", tyre(p.tyre_stiffness, p.tyre_damping, road_rate=f"road_rate_{w}"))
         g.bond(f"tyre_{w}.hub", f"p_{w}")
 
-    # surge restraint at ground level: the ground point's fore-aft velocity u - h wy, less the frame's own
-    # drift from the centre of mass (Sf ``frame_drift``), into the drive damper (and the tyres' spring in series)
-    ground = g.zero("surge.ground")
-    g.bond("chassis.u", ground)
-    lever = g.mtf("surge.lever", "-h", signals={"h": "com_height"})
-    g.bond("chassis.wy", lever)
-    g.bond(lever, ground)
-    g.bond(g.sf("frame_drift", "frame_drift"), ground)
-    g.bond(ground, g.one("surge.rel"))
-    series = g.zero("surge.series")
-    g.bond("surge.rel", series)
-    g.bond(series, g.one("surge.drive"))
-    g.bond("surge.drive", g.r("surge.drive_c", mm.drive_damping))
-    if mm.long_stiffness is not None:
-        g.bond(series, g.one("surge.tyre"))
-        g.bond("surge.tyre", g.c("surge.tyre_k", mm.long_stiffness))
-        if mm.long_damping:
-            g.bond("surge.tyre", g.r("surge.tyre_c", mm.long_damping))
-    g.output("surge.force", "surge.series", "effort")
+    # each axle's restraints at ground level: the velocity, along the axle (lat) and along the axle's heading
+    # (long), of the point on the ground under the axle's centre moving with the chassis (the rear one with the
+    # oscillating axle), less the drive's command (Sf ``drive_slip_<axle>``, long only); lat into the axle's two
+    # lateral tyre springs and dampers, long into its drive line's damping in series with its fore-aft tyre
+    # springs (see the module's docstring)
+    for axle in LATERAL:
+        for way in ("lat", "long"):
+            name = f"{way}_{axle}"
+            add = g.zero(f"{name}.sum")
+            for axis in RESTRAINT_AXES[name]:
+                lever = g.mtf(f"{name}.from_{axis}", "k", signals={"k": f"{name}_{axis}"})
+                g.bond(f"chassis.{axis}", lever)
+                g.bond(lever, add)
+            g.bond(add, g.one(name))
+            g.output(f"{name}.force", f"{name}.sum", "effort")
+        g.sensor(f"lat_{axle}.shift", f"lat_{axle}")  # the ground point's lateral shift from its tread (m)
+        g.bond(g.sf(f"drive_slip_{axle}", f"drive_slip_{axle}"), f"long_{axle}.sum")
+        # the chassis yawed by e from the path: the axle's own speed along the path, V_a, is -V_a e across it
+        heading = g.sf(f"lat_{axle}.heading", "-v*e", signals={"v": f"axle_speed_{axle}", "e": "chassis.yaw"})
+        g.bond(heading, f"lat_{axle}.sum")
+        k, c = mm.lateral[axle]
+        g.bond(f"lat_{axle}", g.c(f"lat_{axle}.k", k))
+        if c:
+            g.bond(f"lat_{axle}", g.r(f"lat_{axle}.c", c))
+        series = g.zero(f"long_{axle}.series")
+        g.bond(f"long_{axle}", series)
+        g.bond(series, g.one(f"long_{axle}.drive"))
+        g.bond(f"long_{axle}.drive", g.r(f"long_{axle}.drive_c", mm.drive_damping[axle] + mm.spin[axle][1]))
+        g.bond(g.se(f"tread_force_{axle}", f"tread_force_{axle}"), f"long_{axle}.drive")
+        if axle in mm.longitudinal:
+            k, c = mm.longitudinal[axle]
+            g.bond(series, g.one(f"long_{axle}.tyre"))
+            g.bond(f"long_{axle}.tyre", g.c(f"long_{axle}.tyre_k", k))
+            if c:
+                g.bond(f"long_{axle}.tyre", g.r(f"long_{axle}.tyre_c", c))
+    g.bond("chassis.s", "lat_rear.sum")
+    g.bond("chassis.u", "long_rear.sum")
+    g.bond("axle.w", g.tf("lat_rear.from_axle", p.rear_frame_origin[2]))  # the pivot's height above the ground
+    g.bond("lat_rear.from_axle", "lat_rear.sum")
     return g
 
 
@@ -230,6 +332,36 @@ def _tilt(roll: np.ndarray, pitch: np.ndarray, point: tuple[float, float, float]
     Ry(pitch) Rx(roll)."""
     x, y, z = point
     return -np.sin(pitch) * x + np.cos(pitch) * (np.sin(roll) * y + np.cos(roll) * z)
+
+
+@njit(cache=True)
+def _hub_pose_kernel(artic, z, geometry, out) -> None:  # pragma: no cover - compiled
+    """Per sample, :meth:`ExtendedLoader._hub_pose`: rows of ``z`` the wheel centres' heights (m; WHEELS order),
+    rows of ``geometry`` fl, fr, the pin, rl, rr (x, y, z from the rear frame's origin at qpos0, m); rows of ``out``
+    the pivot's height (m), roll, pitch and axle roll (rad). Three fixed-point passes."""
+    px, py = geometry[2, 0], geometry[2, 1]
+    half = 0.5 * (geometry[3, 1] - geometry[4, 1])
+    rear_x, rear_z = 0.5 * (geometry[3, 0] + geometry[4, 0]), 0.5 * (geometry[3, 2] + geometry[4, 2])
+    hl, hr = geometry[0, 2], geometry[1, 2]
+    for i in range(artic.shape[0]):
+        c, s = math.cos(artic[i]), math.sin(artic[i])
+        dxl, dyl = geometry[0, 0] - px, geometry[0, 1] - py
+        dxr, dyr = geometry[1, 0] - px, geometry[1, 1] - py
+        xl, yl = px + c * dxl - s * dyl, py + s * dxl + c * dyl
+        xr, yr = px + c * dxr - s * dyr, py + s * dxr + c * dyr
+        zl, zr, zrl, zrr = z[0, i], z[1, i], z[2, i], z[3, i]
+        roll, pitch, axle, z0 = 0.0, 0.0, 0.0, 0.0
+        det = -xl * yr + xr * yl
+        for _ in range(3):
+            cp = math.cos(pitch)
+            z0 = 0.5 * (zrl + zrr) + math.sin(pitch) * rear_x - cp * math.cos(roll + axle) * rear_z
+            # z_w - z0 - cos(pitch) cos(roll) z_w0 = -x_w sin(pitch) + y_w cos(pitch) sin(roll), w = fl, fr
+            bl = zl - z0 - cp * math.cos(roll) * hl
+            br = zr - z0 - cp * math.cos(roll) * hr
+            pitch = math.asin(min(max((bl * yr - br * yl) / det, -1.0), 1.0))
+            roll = math.asin(min(max((-xl * br + xr * bl) / det / math.cos(pitch), -1.0), 1.0))
+            axle = math.asin(min(max((zrl - zrr) / (2.0 * half * math.cos(pitch)), -1.0), 1.0)) - roll
+        out[0, i], out[1, i], out[2, i], out[3, i] = z0, roll, pitch, axle
 
 
 @njit(cache=True)
@@ -243,12 +375,24 @@ def _lag(u: np.ndarray, tau: np.ndarray, h: float, v0: float) -> np.ndarray:  # 
     return v
 
 
-def _rot_z(angle: np.ndarray) -> np.ndarray:
-    """Rotation matrices (n, 3, 3) about z by ``angle`` (rad)."""
-    c, s = np.cos(angle), np.sin(angle)
-    out = np.zeros((len(angle), 3, 3))
-    out[:, 0, 0], out[:, 0, 1], out[:, 1, 0], out[:, 1, 1], out[:, 2, 2] = c, -s, s, c, 1.0
-    return out
+def front_ratio(p: LoaderParams, artic: np.ndarray) -> np.ndarray:
+    """The front axle centre's speed over the rear one's in a steady turn at articulation ``artic`` (rad):
+    (lr + lf cos alpha) / (lf + lr cos alpha), as the full model's drives take it."""
+    return (p.lr + p.lf * np.cos(artic)) / (p.lf + p.lr * np.cos(artic))
+
+
+def _principal(jx: np.ndarray, jxy: np.ndarray, jy: np.ndarray, home: dict[str, float]) -> dict[str, np.ndarray]:
+    """The roll-pitch inertia [[jx, jxy], [jxy, jy]] (kg m^2) as the graph takes it: axes 1 and 2 turned by theta
+    (tan 2 theta = 2 jxy / (jx - jy), axis 1 the one nearer roll) with inertias I1, I2, on I elements of the home
+    pose's ``jx``, ``jy`` (where jxy = 0): chassis (wx, wy) = R(theta) diag(k1, k2) (core.wx, core.wy), k_i =
+    sqrt(I_i home / I_i), so that the chassis sees R diag(I1, I2) R^T, the tensor."""
+    with np.errstate(divide="ignore", invalid="ignore"):  # jx = jy: 45 degrees, or none without a product
+        theta = np.where(jxy == 0.0, 0.0, 0.5 * np.arctan(2.0 * jxy / (jx - jy)))
+    c, s = np.cos(theta), np.sin(theta)
+    i1 = c * c * jx + 2.0 * s * c * jxy + s * s * jy
+    i2 = s * s * jx - 2.0 * s * c * jxy + c * c * jy
+    k1, k2 = np.sqrt(home["jx"] / i1), np.sqrt(home["jy"] / i2)
+    return {"tilt_wx_wx": c * k1, "tilt_wx_wy": -s * k2, "tilt_wy_wx": s * k1, "tilt_wy_wy": c * k2}
 
 
 class ExtendedLoader(ReducedLoader):
@@ -260,15 +404,20 @@ class ExtendedLoader(ReducedLoader):
 
     def __init__(self, params: LoaderParams, bumps=(), mass_model: MassModel | None = None) -> None:
         self.mass_model = mass_model or MassModel.from_mjcf(params.path)
+        mm = self.mass_model
+        self._inertias = np.ascontiguousarray(
+            [mm.rear.inertia, mm.front.inertia, mm.implement_inertia, mm.payload_inertia]
+        )
         zero = np.zeros(1)
         self._home = {k: float(v[0]) for k, v in self._mass_properties(params, zero, *self._rest(params)).items()
-                      if k in ("mass", "jx", "jy")}  # fmt: skip
+                      if k in ("mass", "jx", "jy", "jz")}  # fmt: skip
         origin = np.array(params.rear_frame_origin)  # the axle pivot, the rear frame's origin (m, world, qpos0)
         com = np.array(params.com)
         geometry = {w: (ax + com[0] - origin[0], ay + com[1] - origin[1], params.wheel_z[w] - origin[2])
                     for w, (ax, ay) in params.anchors.items()}  # fmt: skip
         geometry["pin"] = (self.mass_model.pin[0] + com[0] - origin[0], self.mass_model.pin[1] + com[1] - origin[1])
         self._hub_geometry = geometry
+        self._hub_cache: tuple | None = None  # the last (artic, hubs, pose) of :meth:`_hub_pose`
         super().__init__(params, bumps)
         self._hub_rest = tuple(float(v[0]) for v in self._hub_pose(np.zeros(1), dict.fromkeys(WHEELS, 0.0)))
 
@@ -289,44 +438,45 @@ class ExtendedLoader(ReducedLoader):
 
     def _mass_properties(self, p: LoaderParams, artic: np.ndarray, link: np.ndarray, held: np.ndarray) -> dict:
         """On the grid: total ``mass`` (kg), centre of mass ``com`` (n, 3; m from the home centre of mass,
-        rear-frame axes), ``jx`` (about the centre of mass, less the axle's) and ``jy`` (kg m^2), the points
-        ``implement`` and ``payload`` (n, 3) and the payload's mass held (kg)."""
+        rear-frame axes), ``jx`` (about the centre of mass, less the axle's), ``jy``, ``jz`` and the product ``jxy``
+        (the tensor's xy element, kg m^2), the points ``implement`` and ``payload`` (n, 3), the payload's mass held
+        (kg), ``rows``: those of :func:`.loads.mass_properties` (per rigid part, rear group, front group, implement
+        and payload: its centre and own yaw inertia), and ``masses``: the parts' masses (parts, n, kg)."""
         mm, n = self.mass_model, len(artic)
-        rot = _rot_z(artic)
-        pin = np.array([mm.pin[0], mm.pin[1], 0.0])
         front = np.array(p.front_origin)
-
-        def turned(local: np.ndarray) -> np.ndarray:  # front-frame point (from the home CoM at alpha = 0)
-            return pin + np.einsum("nij,nj->ni", rot, local - pin)
-
-        ix, iz = link[POSE.index("implement_x")], link[POSE.index("implement_z")]
-        lx, lz = link[POSE.index("load_x")], link[POSE.index("load_z")]
-        implement = turned(np.column_stack([front[0] + ix, np.full(n, front[1]), front[2] + iz]))
-        payload = turned(np.column_stack([front[0] + lx, np.full(n, front[1]), front[2] + lz]))
-        front_com = turned(np.broadcast_to(mm.front.com, (n, 3)))
-        m_i = p.linkage.boom_mass + p.linkage.bucket_mass
-        m_p = p.payload_mass * held.astype(float)
-        masses = [np.full(n, mm.rear.mass), np.full(n, mm.front.mass), np.full(n, m_i), m_p]
-        points = [np.broadcast_to(mm.rear.com, (n, 3)), front_com, implement, payload]
-        # roll and pitch inertia of each part about its own centre: (R I R^T)_xx and _yy
-        rear = mm.rear.inertia
-        own = [(np.full(n, rear[0, 0]), np.full(n, rear[1, 1]))] + [
-            (
-                np.einsum("ni,ij,nj->n", rot[:, 0], inertia, rot[:, 0]),
-                np.einsum("ni,ij,nj->n", rot[:, 1], inertia, rot[:, 1]),
+        points = np.empty((4, 3, n))
+        for j, centre in enumerate((mm.rear.com, mm.front.com)):
+            points[j] = np.asarray(centre)[:, None]
+        for j, (kx, kz) in ((2, ("implement_x", "implement_z")), (3, ("load_x", "load_z"))):
+            points[j, 0], points[j, 1], points[j, 2] = (
+                front[0] + link[POSE.index(kx)],
+                front[1],
+                front[2] + link[POSE.index(kz)],
             )
-            for inertia in (mm.front.inertia, mm.implement_inertia, mm.payload_inertia)
-        ]
-        mass = sum(masses)
-        com = sum(mk[:, None] * r for mk, r in zip(masses, points, strict=True)) / mass[:, None]
-        jx, jy = np.zeros(n), np.zeros(n)
-        present = [1.0, 1.0, 1.0, held.astype(float)]  # the payload's own inertia only while it is held
-        for mk, r, (ixx, iyy), on in zip(masses, points, own, present, strict=True):
-            d = r - com
-            jx += ixx * on + mk * (d[:, 1] ** 2 + d[:, 2] ** 2)
-            jy += iyy * on + mk * (d[:, 0] ** 2 + d[:, 2] ** 2)
-        jx -= p.axle.inertia
-        return {"mass": mass, "com": com, "jx": jx, "jy": jy, "implement": implement, "payload": payload, "m_p": m_p}
+        m_p = p.payload_mass * held.astype(float)
+        masses = np.empty((4, n))
+        masses[0], masses[1], masses[2], masses[3] = (
+            mm.rear.mass,
+            mm.front.mass,
+            p.linkage.boom_mass + p.linkage.bucket_mass,
+            m_p,
+        )
+        rows = np.empty((8 + 4 * 4, n))
+        mass_properties(np.ascontiguousarray(artic, float), points, TURNS, masses, self._inertias, mm.pin[0], mm.pin[1],
+                        p.axle.inertia, rows)  # fmt: skip
+        return {
+            "mass": rows[0],
+            "com": rows[1:4].T,
+            "jx": rows[4],
+            "jy": rows[5],
+            "jz": rows[6],
+            "jxy": rows[7],
+            "implement": rows[16:19].T,
+            "payload": rows[20:23].T,
+            "m_p": m_p,
+            "rows": rows,
+            "masses": masses,
+        }
 
     def _home_inputs(self) -> dict[str, float]:
         lk = self.params.linkage
@@ -334,41 +484,71 @@ class ExtendedLoader(ReducedLoader):
         cmd = Kinematics(zero, np.array([lk.lift_length0]), np.array([lk.tilt_length0]), np.ones(1, bool))
         link, _, _ = self._linkage(cmd.lift_length, cmd.tilt_length, cmd.held)
         grid: dict = {}
-        values = self._extended_inputs(cmd, link, zero, zero, {w: zero for w in WHEELS}, 1.0, grid)
+        values = self._extended_inputs(cmd, link, zero, {w: zero for w in WHEELS}, 1.0, grid)
         self._com_home = grid["com"][0].copy()  # the centre of mass at equilibrium, payload held as loaded
         return {k: float(v[0]) for k, v in values.items()}
 
     def _travel_speed(self, commanded: np.ndarray, cmd: Kinematics, h: float, grid: dict) -> np.ndarray:
-        """The path's speed (m/s) as the velocity-servo drives give it: the machine's mass M (payload while held)
-        follows the ``commanded`` speed through the drive line's damping c at the contacts (:func:`drive_damping`),
-        M dv/dt = c (v_cmd - v), a lag of M / c (0.35 s loaded in the built-in MJCF; the wheels' spin inertia,
-        about 2 % of M, neglected). The surge restraint then takes the velocity relative to the commanded one
-        (``frame_drift``), so the drive's force still acts at the ground and the surge carries what the lag leaves."""
-        grid["commanded_speed"] = commanded
-        c = self.mass_model.drive_damping
-        if not c > 0:
-            return commanded
-        tau = np.broadcast_to((self._home["mass"] - self.params.payload_mass * (~cmd.held)) / c, commanded.shape).copy()
+        """The path's speed V (m/s, the rear axle's centre) as the velocity-servo drives give it. Each axle's drive
+        line is a damper c_a at its contacts (:func:`drive_damping`) pulling the axle's speed along its heading to
+        the command, and its wheels' spin damping a damper b_a pulling it to rest (:func:`wheel_spin`): the rear
+        axle's command is ``commanded`` V_c, the front one's V_c f(alpha_r) (the full model's drive law, f the
+        front axle's speed ratio of :func:`front_ratio`, alpha_r the steering request). On the path the front axle
+        runs at V f(alpha) - e, e = lr lf sin(alpha) alpha' / (lr cos(alpha) + lf) (articulating slows it), so the
+        machine's mass M (payload while held) and its wheels' spin inertia J (as a mass at the contacts) follow
+        (M + J) dV/dt = c_r V_c - (c_r + b_r) V + f (c_f V_c f(alpha_r) - (c_f + b_f) (V f - e)) (+ the bump
+        flanks' force): a lag of (M + J) / (c_r + b_r + (c_f + b_f) f^2), 0.31 s loaded in the built-in MJCF. What
+        each axle's dampers then still pull, its speed on the path less c_a / (c_a + b_a) of its command, enters its
+        fore-aft restraint (``drive_slip_<axle>``), so the drives' forces act at the ground, axle by axle."""
+        p, mm = self.params, self.mass_model
+        cr, cf = (mm.drive_damping[a] for a in ("rear", "front"))
+        br, bf = (mm.spin[a][1] for a in ("rear", "front"))
+        rate = self._artic_rate(cmd, h)
+        request = cmd.artic + p.drives.steer_lag * rate if cmd.request is None else cmd.request
+        ratio, ratio_cmd = front_ratio(p, cmd.artic), front_ratio(p, request)
+        slow = p.lr * p.lf * np.sin(cmd.artic) * rate / (p.lr * np.cos(cmd.artic) + p.lf)
         commanded = np.ascontiguousarray(commanded, float)
+        c = cr + br + (cf + bf) * ratio**2
         # a step interface's stretch starts where the last one's values were: the speed (each pass's, on bumps),
         # and each pass's path and road (grid["passes"] keeps them)
         start = grid.get("start") or {}
-        passes = start.get("passes") or ({}, {})
-        speed = _lag(commanded, tau, h, start.get("first_speed", start.get("speed", math.nan)))
-        if len(self.profiles.x):  # on bumps: the flanks' fore-aft force slows the path (two fixed-point passes)
-            grid["first_speed"], grid["passes"] = speed, []
-            for before in passes:
-                track = path(self.params, speed, cmd.artic, h, before.get("path"))
-                flank, height = self._flank_force(track, speed, h, before.get("road"))
-                if "flank" in before:  # its first sample's slope is one-sided here, central in the last stretch
-                    flank[0] = before["flank"]
-                speed = _lag(commanded + flank / c, tau, h, before.get("speed", math.nan))
-                grid["flank"] = flank
-                grid["passes"].append({"track": track, "height": height, "speed": speed, "flank": flank})
+        if not np.all(c > 0):
+            speed = commanded
+        else:
+            target = (cr * commanded + ratio * (cf * commanded * ratio_cmd + (cf + bf) * slow)) / c
+            tau = (self._home["mass"] - p.payload_mass * (~cmd.held) + sum(j for j, _ in mm.spin.values())) / c
+            passes = start.get("passes") or ({}, {})
+            speed = _lag(target, tau, h, start.get("first_speed", start.get("speed", math.nan)))
+            if len(self.profiles.x):  # on bumps: the flanks' fore-aft force slows the path (two fixed-point passes)
+                grid["first_speed"], grid["passes"] = speed, []
+                for before in passes:
+                    track = path(p, speed, cmd.artic, h, before.get("path"))
+                    wheels, height = self._flank_force(track, speed, h, before.get("road"))
+                    flank = sum(wheels.values())
+                    if "flank" in before:  # its first sample's slope is one-sided here, central in the last stretch
+                        flank[0] = before["flank"]
+                    speed = _lag(target + flank / c, tau, h, before.get("speed", math.nan))
+                    grid["flank"], grid["flank_wheels"] = flank, wheels
+                    grid["passes"].append({"track": track, "height": height, "speed": speed, "flank": flank})
+        grid["axle_speed"] = {"rear": speed, "front": speed * ratio - slow}
+        share = {a: mm.drive_damping[a] / (mm.drive_damping[a] + mm.spin[a][1]) for a in LATERAL}
+        grid["drive_slip"] = {axle: grid["axle_speed"][axle] - commanded * scale * share[axle]
+                              for axle, scale in (("rear", 1.0), ("front", ratio_cmd))}  # fmt: skip
         return speed
 
-    def _flank_force(self, track, speed: np.ndarray, h: float, before: dict | None = None) -> tuple[np.ndarray, dict]:
-        """Fore-aft force (N, forward +) of the bump flanks on the machine along ``track``: each tyre's static load
+    def _artic_rate(self, cmd: Kinematics, h: float) -> np.ndarray:
+        """The articulation's rate (rad/s) on the grid (step ``h`` s): the steering drive's first-order lag tau
+        pulls it toward the request at (request - alpha) / tau (the rate at each stage from that stage alone, as a
+        step interface needs it); a central difference where there is no lag or no request."""
+        tau = self.params.drives.steer_lag
+        if cmd.request is not None and tau > 0:
+            return (cmd.request - cmd.artic) / tau
+        rate = np.empty(len(cmd.artic))
+        gradient(np.ascontiguousarray(cmd.artic, float), h, rate)
+        return rate
+
+    def _flank_force(self, track, speed: np.ndarray, h: float, before: dict | None = None) -> tuple[dict, dict]:
+        """Fore-aft force (N, forward +) of the bump flanks on each wheel along ``track``: the tyre's static load
         times the slope of its effective road along the travel, against the travel (the horizontal part of the
         resting sphere's normal force); with the effective roads (m) it takes. ``before``: the roads one sample
         before (see :func:`.steering.road`)."""
@@ -376,12 +556,12 @@ class ExtendedLoader(ReducedLoader):
         moving = np.abs(speed) > 0.05
         per_speed = np.divide(1.0, speed, out=np.zeros_like(speed), where=moving)
         static = self.static()
-        return -sum(static[f"tyre_load_{w}"] * rate[w] * per_speed for w in WHEELS), height
+        return {w: -static[f"tyre_load_{w}"] * rate[w] * per_speed for w in WHEELS}, height
 
     def _grid_inputs(self, cmd, link, track, speed, rate, h, grid) -> dict[str, np.ndarray]:
-        return self._extended_inputs(cmd, link, track.yaw, speed, rate, h, grid)
+        return self._extended_inputs(cmd, link, speed, rate, h, grid)
 
-    def _extended_inputs(self, cmd, link, yaw, speed, rate, h, grid) -> dict[str, np.ndarray]:
+    def _extended_inputs(self, cmd, link, speed, rate, h, grid) -> dict[str, np.ndarray]:
         """The extended graph's inputs on the grid (step ``h`` s); keeps the smooth centre-of-mass path in
         ``grid["com"]``."""
         p, home = self.params, self._home
@@ -398,43 +578,89 @@ class ExtendedLoader(ReducedLoader):
             grid["release_jump"] = jump
             smooth = np.where(cmd.held[:, None], com, com + jump)
         grid["com"], grid["jump"] = smooth, com - smooth
-        drift = np.empty_like(smooth)
-        for k in range(3):
-            gradient(np.ascontiguousarray(smooth[:, k]), h, drift[:, k])
-        out = {"scale_mass": np.sqrt(home["mass"] / mass), "scale_jx": np.sqrt(home["jx"] / props["jx"]),
-               "scale_jy": np.sqrt(home["jy"] / props["jy"]), "weight": mass * p.gravity,
-               "com_height": p.com[2] + com[:, 2],
-               "frame_drift": -drift[:, 0] + speed - grid.get("commanded_speed", speed)}  # fmt: skip
-        rot = _rot_z(cmd.artic)
-        pin = np.array([*self.mass_model.pin, 0.0])
-        for w, (ax, ay) in p.anchors.items():
-            point = np.array([ax, ay, 0.0])
-            if w[0] == "f":
-                point = pin + np.einsum("nij,j->ni", rot, point - pin)
-            else:
-                point = np.broadcast_to(point, com.shape)
-            out[f"lever_x_{w}"], out[f"lever_y_{w}"] = point[:, 0] - com[:, 0], point[:, 1] - com[:, 1]
-            out[f"road_rate_{w}"] = rate[w] + drift[:, 2]
-        # d'Alembert: the path's acceleration (fore-aft on the surge, lateral as a roll moment at the centre of
-        # mass's height), the implement's and payload's accelerations in the frame as moments about the CoM
-        along, turn = np.empty(len(speed)), np.empty(len(speed))
-        gradient(np.ascontiguousarray(speed, float), h, along)
-        gradient(np.ascontiguousarray(yaw, float), h, turn)
-        height = out["com_height"]
-        flank = grid.get("flank", np.zeros(len(speed)))  # at the contacts, at ground level: h below the CoM
-        out["surge_force"] = -mass * along + flank
-        roll = mass * speed * turn * height
-        pitch = np.zeros(len(speed))
-        accel = self._implement_accelerations(cmd, link, h)
+        drift = np.empty(len(smooth))  # the centre of mass's vertical rate in the frame (m/s)
+        gradient(np.ascontiguousarray(smooth[:, 2]), h, drift)
+        out = {"scale_mass": np.sqrt(home["mass"] / mass), "scale_jz": np.sqrt(home["jz"] / props["jz"]),
+               "weight": mass * p.gravity, **_principal(props["jx"], props["jxy"], props["jy"], home)}  # fmt: skip
+        zero = np.zeros(len(speed))
+        for axle in LATERAL:
+            out[f"drive_slip_{axle}"] = grid.get("drive_slip", {}).get(axle, zero)
+            out[f"axle_speed_{axle}"] = grid.get("axle_speed", {}).get(axle, speed)
         c, s = np.cos(cmd.artic), np.sin(cmd.artic)
+        px, py = self.mass_model.pin
+        for w, (ax, ay) in p.anchors.items():
+            if w[0] == "f":  # turned about the hinge
+                ax, ay = px + c * (ax - px) - s * (ay - py), py + s * (ax - px) + c * (ay - py)
+            out[f"lever_x_{w}"], out[f"lever_y_{w}"] = ax - com[:, 0], ay - com[:, 1]
+            out[f"road_rate_{w}"] = rate[w] + drift
+        height = p.com[2] + com[:, 2]  # the centre of mass above the ground (m)
+        # the lateral restraints' levers: the front axle's ground point (x, y from the centre of mass, height
+        # below it) along the front axle; the rear axle's centre and the pivot's height (the ground point then
+        # follows the oscillating axle, TF in the graph)
+        gx = 0.5 * (out["lever_x_fl"] + out["lever_x_fr"])
+        gy = 0.5 * (out["lever_y_fl"] + out["lever_y_fr"])
+        rx, ry = (0.5 * (out[f"lever_{k}_rl"] + out[f"lever_{k}_rr"]) for k in "xy")
+        out["roll_drop_front"] = height - p.tyre_radius["fl"]  # over the front treads' centres (flat ground)
+        out["roll_drop_rear"] = height - p.rear_frame_origin[2]  # over the axle pivot
+        out.update(lat_front_u=-s, lat_front_s=c, lat_front_wx=c * height, lat_front_wy=s * height,
+                   lat_front_wz=s * gy + c * gx, lat_rear_wx=height - p.rear_frame_origin[2], lat_rear_wz=rx,
+                   long_front_u=c, long_front_s=s, long_front_wx=s * height, long_front_wy=-c * height,
+                   long_front_wz=s * gx - c * gy, long_rear_wy=-height, long_rear_wz=-ry)  # fmt: skip
+        # d'Alembert: the planar accelerations of the parts in the path's motion (fore-aft on the surge, lateral on
+        # the sway, their moments about the CoM), the implement's and payload's accelerations in the frame as
+        # moments about the CoM
+        force, roll, pitch, yaw_moment = self._planar_loads(props, cmd.artic, self._artic_rate(cmd, h), speed, h)
+        out["surge_force"], out["sway_force"] = force[0], force[1]
+        # on each axle's treads, between its fore-aft tyre springs and the ground: the bump flanks' force and what
+        # spinning the wheels up takes from the traction; a wheel's flank force also yaws the machine about the
+        # axle's centre (the open differential passes equal traction to both wheels)
+        flanks, accel = grid.get("flank_wheels", {}), np.empty(len(speed))
+        for axle in LATERAL:
+            wheels = [w for w in WHEELS if w[0] == axle[0]]
+            gradient(np.ascontiguousarray(out[f"axle_speed_{axle}"], float), h, accel)
+            out[f"tread_force_{axle}"] = sum(flanks.get(w, 0.0) for w in wheels) - self.mass_model.spin[axle][0] * accel
+            centre = 0.5 * sum(out[f"lever_y_{w}"] for w in wheels)
+            for w in wheels:
+                yaw_moment = yaw_moment - (out[f"lever_y_{w}"] - centre) * flanks.get(w, 0.0)
+        accel = self._implement_accelerations(cmd, link, h)
         for name, mk in (("implement", p.linkage.boom_mass + p.linkage.bucket_mass), ("payload", props["m_p"])):
             ax, az = accel[name]
             d = props[name] - com
             fx, fy, fz = -mk * c * ax, -mk * s * ax, -mk * az
+            out["surge_force"], out["sway_force"] = out["surge_force"] + fx, out["sway_force"] + fy
             roll = roll + d[:, 1] * fz - d[:, 2] * fy
             pitch = pitch + d[:, 2] * fx - d[:, 0] * fz
-        out["roll_moment"], out["pitch_moment"] = roll, pitch - height * flank
+            yaw_moment = yaw_moment + d[:, 0] * fy - d[:, 1] * fx
+        # a flank's force is the horizontal part of a normal force through the tread sphere's centre: on the
+        # treads (at ground level) above, and so moved up to the sphere's centre by a pitch moment
+        heights = grid.get("height", {})
+        for w, part in flanks.items():
+            pitch = pitch + (p.tyre_radius[w] + heights.get(w, 0.0)) * part
+        out["roll_moment"], out["pitch_moment"], out["yaw_moment"] = roll, pitch, yaw_moment
         return out
+
+    def _planar_loads(self, props: dict, artic: np.ndarray, artic_rate: np.ndarray, speed: np.ndarray, h: float):
+        """The d'Alembert loads of the path's planar motion on the grid (step ``h`` s): the rear axle's centre O
+        moving at ``speed`` (m/s) along the rear frame's heading psi, the front half turned by ``artic`` (rad, at
+        ``artic_rate`` rad/s) about the hinge. A rear-half point at r from O accelerates by a_O + psi'' z x r -
+        psi'^2 r, a front-half one at pin + d by a_O + psi'' z x pin - psi'^2 pin + (psi'' + alpha'') z x d -
+        (psi' + alpha')^2 d (rear-frame axes, a_O = (V', V psi')). Returns the force (x, y, N) at the centre of mass
+        and the roll, pitch and yaw moments (N m) about it of -m a of every part (and of each part's own yaw
+        inertia), :func:`.loads.planar_loads`."""
+        n, p = len(speed), self.params
+        along, turn_rate, artic_accel = np.empty(n), np.empty(n), np.empty(n)
+        speed = np.ascontiguousarray(speed, float)
+        gradient(speed, h, along)
+        # the path's yaw rate as the path takes it (:mod:`.steering`), not the yaw's difference: each rate here
+        # then reads the kinematics one stage either side at most
+        turn = (speed * np.sin(artic) - p.lf * artic_rate) / (p.lr * np.cos(artic) + p.lf)
+        gradient(turn, h, turn_rate)
+        gradient(np.ascontiguousarray(artic_rate, float), h, artic_accel)
+        origin = np.array(p.rear_frame_origin[:2]) - np.array(p.com[:2])  # O from the home centre of mass (m)
+        out = np.empty((5, n))
+        planar_loads(props["rows"], TURNS, props["masses"], np.ascontiguousarray(artic_rate, float), turn, turn_rate,
+                     artic_accel, speed, along, origin[0], origin[1], *self.mass_model.pin, out)  # fmt: skip
+        return out[:2], out[2], out[3], out[4]
 
     def _implement_accelerations(self, cmd, link, h) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """Accelerations (x, z, m/s^2, front frame) of the implement's and payload's points from the cylinder
@@ -483,31 +709,24 @@ class ExtendedLoader(ReducedLoader):
         the pivot's height (m, above the ground datum), roll, pitch and axle roll (rad), absolute; ``hubs``: each
         wheel centre's height from equilibrium (m), on the ground R - compression at equilibrium. Three fixed-point
         passes (the wheel centres' heights from the pivot, zero in the built-in MJCF, enter through cos terms)."""
+        cached = self._hub_cache
+        if cached is not None and cached[0] is artic and cached[1] is hubs:  # the signals' and the poses' call
+            return cached[2]
+        pose = self._solve_hub_pose(artic, hubs)
+        self._hub_cache = (artic, hubs, pose)
+        return pose
+
+    def _solve_hub_pose(self, artic: np.ndarray, hubs: dict) -> tuple[np.ndarray, ...]:
+        """:meth:`_hub_pose`, computed (:func:`_hub_pose_kernel`)."""
         p, g = self.params, self._hub_geometry
         n = len(artic)
-        z = {w: p.tyre_radius[w] - self.compression[w] + np.broadcast_to(hubs[w], (n,)) for w in WHEELS}
-        c, s = np.cos(artic), np.sin(artic)
-        front = {}
-        for w in ("fl", "fr"):
-            dx, dy = g[w][0] - g["pin"][0], g[w][1] - g["pin"][1]
-            front[w] = (g["pin"][0] + c * dx - s * dy, g["pin"][1] + s * dx + c * dy, g[w][2])
-        half = 0.5 * (g["rl"][1] - g["rr"][1])
-        rear = (0.5 * (g["rl"][0] + g["rr"][0]), 0.0, 0.5 * (g["rl"][2] + g["rr"][2]))  # mean rear centre
-        roll, pitch, axle = np.zeros(n), np.zeros(n), np.zeros(n)
-        for _ in range(3):
-            cp = np.cos(pitch)
-            z0 = 0.5 * (z["rl"] + z["rr"]) + np.sin(pitch) * rear[0] - cp * np.cos(roll + axle) * rear[2]
-            # z_w - z0 - cos(pitch) cos(roll) z_w0 = -x_w sin(pitch) + y_w cos(pitch) sin(roll), w = fl, fr
-            (xl, yl, hl), (xr, yr, hr) = front["fl"], front["fr"]
-            bl = z["fl"] - z0 - cp * np.cos(roll) * hl
-            br = z["fr"] - z0 - cp * np.cos(roll) * hr
-            det = -xl * yr + xr * yl
-            sin_pitch = (bl * yr - br * yl) / det
-            cos_sin_roll = (-xl * br + xr * bl) / det
-            pitch = np.arcsin(np.clip(sin_pitch, -1.0, 1.0))
-            roll = np.arcsin(np.clip(cos_sin_roll / np.cos(pitch), -1.0, 1.0))
-            axle = np.arcsin(np.clip((z["rl"] - z["rr"]) / (2.0 * half * np.cos(pitch)), -1.0, 1.0)) - roll
-        return z0, roll, pitch, axle
+        z = np.empty((len(WHEELS), n))
+        for k, w in enumerate(WHEELS):
+            z[k] = p.tyre_radius[w] - self.compression[w] + np.broadcast_to(hubs[w], (n,))
+        geometry = np.array([[*g["fl"]], [*g["fr"]], [*g["pin"], 0.0], [*g["rl"]], [*g["rr"]]], float)
+        out = np.empty((4, n))
+        _hub_pose_kernel(np.ascontiguousarray(artic, float), z, geometry, out)
+        return out[0], out[1], out[2], out[3]
 
     def anchors(self, alpha: float) -> dict[str, tuple[float, float]]:
         """Wheel anchor (x, y) from the home centre of mass (m, rear-frame axes) at articulation ``alpha`` (rad):
