@@ -1,24 +1,31 @@
-"""Run both models of a machine on one scenario, compare them, and log both to one MCAP file.
+"""Run both models of a machine on one scenario, compare them, and log both to one MCAP file as they run.
 
-Data flows one way: scenario -> both models (through the machine's adapter) -> signals -> metrics -> log.
+Data flows one way: scenario -> both models (through the machine's adapter) -> signals (streamed into the log)
+-> metrics -> log.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
+import inspect
 import json
 import platform
+import time
+from collections.abc import Callable, Iterator
 from dataclasses import asdict, replace
-from importlib import metadata
+from importlib import metadata as package_metadata
 from pathlib import Path
 
 import mujoco
+import numpy as np
 
 from bondbench.mjcf.files import compile_file
+from bondbench.mjcf.results import SimResult
 
 from .comparison import compare
-from .machine import Setting
-from .mcaplog import RunLog
+from .machine import Counts, Setting
+from .mcaplog import LogError, RunLog
 from .plausibility import findings, require_finite
 from .registry import get
 from .results import MODELS, Outcome
@@ -39,38 +46,62 @@ def run(
     repeat: int = REPEAT,
     reduced: str | None = None,
 ) -> Outcome:
-    """Run ``scenario`` on the chosen models, compare them and (if ``log``) write one MCAP file.
+    """Run ``scenario`` on the chosen models, compare them and (if ``log``) write one MCAP file as they run.
 
     ``setting`` overrides the full model's integrator/timestep; ``mjcf`` replaces the built-in model of a
     machine whose contract can be checked (a scene following ``mjcf/<machine>/README.md``). Speed follows
     :mod:`.timing`: each model's whole ``simulate`` call runs once untimed (compiles, first-call figure), then
     ``repeat`` times interleaved with the other model's; the first call's result is the one compared and logged.
     ``reduced`` picks the reduced model's variant (None: the machine's default; ignored without variants).
+
+    The log is opened before the models run: metadata and inputs first, then each model's signals and ``/tf``
+    poses as its first call streams them (``sink``, every slice flushed to the OS), the metrics last; a run
+    killed at any moment leaves a ``.part`` log readable up to its last slice. A model that does not stream
+    (its adapter takes no ``sink`` or never calls it) has its whole result written when it returns. The time
+    spent writing is reported apart from the first call's (``CallTiming.sink_s``); the timed repeats write
+    nothing.
     """
     machine = get(scenario.machine)
     if machine.variants:
         setting = replace(setting or Setting(), reduced=machine.variant(reduced or (setting and setting.reduced)))
+    chosen = [name for name in MODELS if name in models]
+    streams = _accepts_sink(machine.simulate)
 
-    def call(name: str):
-        return lambda: machine.simulate(scenario, name, mjcf, setting)
+    def call(name: str, sink: Callable[[SimResult], None] | None = None) -> Callable[[], tuple[SimResult, Counts]]:
+        extra = {"sink": sink} if streams else {}
+        return lambda: machine.simulate(scenario, name, mjcf, setting, **extra)
 
-    measured = measure(
-        {name: call(name) for name in MODELS if name in models}, repeat, lambda r: r[0].stats.wall_time_s
-    )
-    for err in measured.failed.values():  # a diverged model: its error, as simulate itself raises it
-        raise err
-    results = {name: r for name, (r, _) in measured.results.items()}
-    counts = {name: c for name, (_, c) in measured.results.items()}
-    for result in results.values():
-        require_finite(result, f"scenario {scenario.name}")
-    flags = [line for result in results.values() for line in findings(result, machine.plausibility)]
-    outcome = Outcome(scenario, results, counts=counts, mjcf=mjcf, timings=measured.timings, flags=flags)
-    if outcome.compared:
-        compare(outcome)
-    if log is not None:
-        write_log(outcome, Path(log))
-        outcome.log_path = Path(log)
+    with contextlib.ExitStack() as stack:
+        writer = stack.enter_context(_open_log(scenario, mjcf, Path(log))) if log is not None else None
+        first = {}
+        for name in chosen if writer else ():
+            stream = writer.stream(name)
+            first[name] = (stream.whole(call(name, stream if streams else None)), stream.seconds)
+        measured = measure({name: call(name) for name in chosen}, repeat, lambda r: r[0].stats.wall_time_s, first)
+        for err in measured.failed.values():  # a diverged model: its error, as simulate itself raises it
+            raise err
+        results = {name: r for name, (r, _) in measured.results.items()}
+        counts = {name: c for name, (_, c) in measured.results.items()}
+        for result in results.values():
+            require_finite(result, f"scenario {scenario.name}")
+        flags = [line for result in results.values() for line in findings(result, machine.plausibility)]
+        outcome = Outcome(scenario, results, counts=counts, mjcf=mjcf, timings=measured.timings, flags=flags)
+        if outcome.compared:
+            compare(outcome)
+        if writer is not None:
+            writer.finish(outcome)
+            outcome.log_path = Path(log)
     return outcome
+
+
+def _accepts_sink(simulate: Callable) -> bool:
+    """Whether a machine adapter's ``simulate`` takes the streaming ``sink`` (interface B)."""
+    return "sink" in inspect.signature(simulate).parameters
+
+
+def sample_times(scenario: Scenario) -> np.ndarray:
+    """The scenario's sample times (s): 0 to its duration at its sample rate, as both models sample it."""
+    return np.arange(round(scenario.duration * scenario.sample_rate) + 1) / scenario.sample_rate
 
 
 def versions() -> dict[str, str]:
@@ -78,8 +109,8 @@ def versions() -> dict[str, str]:
     out = {"python": platform.python_version()}
     for pkg in ("bondbench", "mujoco", "numpy", "scipy", "numba", "mcap"):
         try:
-            out[pkg] = metadata.version(pkg)
-        except metadata.PackageNotFoundError:
+            out[pkg] = package_metadata.version(pkg)
+        except package_metadata.PackageNotFoundError:
             out[pkg] = "not installed"
     return out
 
@@ -88,34 +119,102 @@ def sha256(paths: list[Path]) -> dict[str, str]:
     return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in paths}
 
 
-def write_log(outcome: Outcome, path: Path) -> None:
-    """One MCAP file: both models' signals, the inputs, metrics, 3D scene and metadata."""
-    scenario = outcome.scenario
-    machine = get(scenario.machine)
-    meta = {
+def metadata(scenario: Scenario, mjcf: Path | None) -> dict[str, dict[str, str]]:
+    """The log's first metadata records: the scenario, MJCF hashes, versions (``parameters``, the models' sizes,
+    follows when they have run)."""
+    return {
         "scenario": {k: json.dumps(v) if not isinstance(v, str) else v for k, v in asdict(scenario).items()},
-        "parameters": {name: json.dumps(c) for name, c in outcome.counts.items()},
-        "mjcf": sha256(machine.mjcf_files(outcome.mjcf)),
+        "mjcf": sha256(get(scenario.machine).mjcf_files(mjcf)),
         "versions": versions(),
     }
-    any_result = next(iter(outcome.results.values()))
-    with RunLog(path, machine.name, machine.signals, machine.input_names, meta) as log:
-        t = any_result.t
-        log.write_inputs(t, machine.inputs(scenario, outcome.mjcf)(t))
-        for result in outcome.results.values():
-            log.write_signals(result)
-        model = compile_file(machine.model_file(outcome.mjcf))
-        stride = max(1, round(scenario.sample_rate / TF_RATE_HZ))
-        world = machine.world(scenario, outcome.mjcf) if machine.world else None
-        for result in outcome.results.values():
-            # bodies the scene adds around the machine (road plates, a moving road) are not drawn
-            drawn = {
-                b: p for b, p in result.poses.items() if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, b) >= 0
-            }
-            result = replace(result, poses=drawn)
-            offset = REDUCED_OFFSET_Y if result.model == "reduced" else 0.0
-            log.write_scene(model, result, offset_y=offset, stride=stride, world=world)
-        log.write_metrics(metrics_dict(outcome))
+
+
+class LogWriter:
+    """One run's MCAP log while the models run: the inputs and metadata first, then each model's slices
+    through :meth:`stream`, the metrics by :meth:`finish`. Closing (leaving its ``with``) finishes the file."""
+
+    def __init__(self, scenario: Scenario, mjcf: Path | None, log: RunLog) -> None:
+        machine = get(scenario.machine)
+        self.scenario, self.log = scenario, log
+        self.model = compile_file(machine.model_file(mjcf))
+        self.world = machine.world(scenario, mjcf) if machine.world else None
+        self.stride = max(1, round(scenario.sample_rate / TF_RATE_HZ))
+        t = sample_times(scenario)
+        log.write_inputs(t, machine.inputs(scenario, mjcf)(t))
+        log.flush()
+
+    def stream(self, model: str) -> Stream:
+        """The sink of ``model``'s first call."""
+        return Stream(self, model)
+
+    def finish(self, outcome: Outcome) -> None:
+        """The models' sizes (the ``parameters`` record) and the metrics, after every model has run."""
+        self.log.write_metadata("parameters", {name: json.dumps(c) for name, c in outcome.counts.items()})
+        self.log.write_metrics(metrics_dict(outcome))
+
+
+class Stream:
+    """The sink one model's first call is given: each slice (``SimResult`` of the next samples) is written as it
+    arrives, signals and ``/tf`` poses of the bodies the machine's MJCF draws, and flushed; the seconds spent
+    here are counted (``seconds``) so that the first call's figure leaves them out."""
+
+    def __init__(self, writer: LogWriter, model: str) -> None:
+        self.writer, self.model = writer, model
+        self.spent = 0.0  # s spent writing
+        self.samples = 0
+        self.drawn: list[str] | None = None  # bodies drawn in the 3D view (the scene's own bodies are not)
+
+    def seconds(self) -> float:
+        return self.spent
+
+    def __call__(self, part: SimResult) -> None:
+        t0 = time.perf_counter()
+        log, model = self.writer.log, self.writer.model
+        if part.model != self.model:
+            raise LogError(f"{log.path}: a {part.model} slice came through the {self.model} sink")
+        if self.drawn is None:
+            self.drawn = [b for b in part.poses if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, b) >= 0]
+            offset = REDUCED_OFFSET_Y if self.model == "reduced" else 0.0
+            log.start_scene(model, self._drawn(part), offset, self.writer.stride, self.writer.world)
+        log.write_signals(part)
+        log.write_tf(self._drawn(part))
+        log.flush()
+        self.samples += len(part.t)
+        self.spent += time.perf_counter() - t0
+
+    def _drawn(self, part: SimResult) -> SimResult:
+        return replace(part, poses={b: part.poses[b] for b in self.drawn or ()})
+
+    def whole(self, call: Callable[[], tuple[SimResult, Counts]]) -> Callable[[], tuple[SimResult, Counts]]:
+        """``call`` (the model's first call, streaming here or not), then its whole result written if it did not
+        stream; a stream that does not add up to the result is a :class:`LogError`."""
+
+        def first() -> tuple[SimResult, Counts]:
+            result, counts = call()
+            if self.samples == 0:
+                self(result)
+            elif self.samples != len(result.t):
+                raise LogError(f"{self.writer.log.path}: the {self.model} model streamed {self.samples} samples but "
+                               f"returned {len(result.t)}")  # fmt: skip
+            return result, counts
+
+        return first
+
+
+@contextlib.contextmanager
+def _open_log(scenario: Scenario, mjcf: Path | None, path: Path) -> Iterator[LogWriter]:
+    machine = get(scenario.machine)
+    with RunLog(path, machine.name, machine.signals, machine.input_names, metadata(scenario, mjcf)) as log:
+        yield LogWriter(scenario, mjcf, log)
+
+
+def write_log(outcome: Outcome, path: Path) -> None:
+    """One MCAP file of a finished run (the sweeps' logs): both models' signals, the inputs, metrics, 3D scene and
+    metadata, written the way :func:`run` streams them."""
+    with _open_log(outcome.scenario, outcome.mjcf, Path(path)) as writer:
+        for name, result in outcome.results.items():
+            writer.stream(name)(result)
+        writer.finish(outcome)
 
 
 def metrics_dict(outcome: Outcome) -> dict:

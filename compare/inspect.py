@@ -4,9 +4,10 @@
 the channels (schema, message count, rate, time range) and metadata records, then optionally per-signal
 statistics, reduced-against-fullbody differences, a CSV export (one file per signals/inputs channel:
 ``OUT`` = ``dir/run.csv`` writes ``dir/run_reduced.csv``, ``dir/run_fullbody.csv``, ``dir/run_inputs.csv``)
-and a PNG overlaying both models. The first line names the run's status (complete, aborted) and the file's
-state (intact, TRUNCATED, CORRUPT at byte N); with ``--stats``, ``--diff``, ``--csv`` or ``--plot`` only
-their output follows (and the state line when the file or run is not whole), ``--summary`` adds the rest.
+and a PNG overlaying both models. The first line names the run's status (complete; aborted, with why; truncated:
+the writer was killed) and the file's state (intact, TRUNCATED, CORRUPT at byte N), and for a run that is not
+whole how far each model's signals reach; with ``--stats``, ``--diff``, ``--csv`` or ``--plot`` only their
+output follows (and the state line when the file or run is not whole), ``--summary`` adds the rest.
 Exit codes: 0 read (possibly damaged, with messages recovered); 1 an MCAP file with no message recoverable;
 2 a missing or non-MCAP file, or a bad option.
 """
@@ -30,7 +31,15 @@ from mcap.records import Channel, Message, Metadata, Schema
 from mcap.stream_reader import StreamReader
 from mcap.writer import MCAP0_MAGIC as MAGIC
 
-from bondbench.compare.mcaplog import INPUTS_TOPIC, columns, signals_topic
+from bondbench.compare.mcaplog import (
+    CDR_HEADER,
+    INPUTS_TOPIC,
+    SAMPLE_SCHEMA_PREFIX,
+    columns,
+    decode_samples,
+    schema_fields,
+    signals_topic,
+)
 from bondbench.compare.metrics import SignalMetrics, compare_signal, resample
 from bondbench.compare.scenarios import floor_for
 from bondbench.compare.tables import unit_of
@@ -67,29 +76,44 @@ class LogContents:
     path: Path
     channels: dict[str, ChannelInfo] = field(default_factory=dict)
     metadata: dict[str, dict[str, str]] = field(default_factory=dict)
-    rows: dict[str, list[dict]] = field(default_factory=dict)
+    rows: dict[str, list[dict]] = field(default_factory=dict)  # JSON objects of bondbench.* JSON channels
+    samples: dict[str, tuple[tuple[str, ...], list[bytes]]] = field(default_factory=dict)  # CDR: fields, payloads
     messages: int = 0
     truncated: bool = False
     cut_reason: str = ""
     corrupt_at: list[tuple[int, int]] = field(default_factory=list)  # (bad record's byte, next intact chunk's)
-    undecoded: int = 0  # messages on unknown channels or bondbench channels whose payload is not a JSON object
+    undecoded: int = 0  # messages on unknown channels or bondbench channels whose payload does not fit the schema
 
     @property
     def status(self) -> str:
-        """The run's status as its log records it (complete, aborted: ...), or unknown when that record is lost."""
+        """The run's status: as its log records it (complete, aborted (why)), or ``truncated`` when that record
+        is missing because the writer was killed before it finished (a killed run's ``.part`` file)."""
         run = self.metadata.get("run")
         if not run:
-            return "unknown (no run record: the writer did not finish)"
+            return "truncated (no run record: the writer was killed or died before it finished)"
         return run.get("status", "unknown") + (f" ({run['error']})" if run.get("error") else "")
+
+    def table(self, topic: str) -> dict[str, np.ndarray]:
+        """Per-field arrays (``t`` included) of a bondbench sample channel (CDR or JSON); empty if there is none."""
+        if topic in self.samples:
+            fields, payloads = self.samples[topic]
+            return decode_samples(fields, payloads) or {}
+        return columns(self.rows.get(topic, []))
 
     def signals(self, model: str) -> dict[str, np.ndarray]:
         """Signal arrays of ``model`` (``t`` included); empty if the log has none."""
-        return columns(self.rows.get(signals_topic(model), []))
+        return self.table(signals_topic(model))
+
+    def last_time(self, model: str) -> float | None:
+        """The last simulated time (s) of ``model``'s signals in the log, None when it has none."""
+        t = self.signals(model).get("t")
+        return float(t.max()) if t is not None and t.size else None
 
     @property
     def models(self) -> list[str]:
         """Models with a signals channel, e.g. ``["reduced", "fullbody"]``."""
-        return [t.split("/")[1] for t in self.rows if t.count("/") == 2 and t.endswith("/signals")]
+        topics = dict.fromkeys([*self.samples, *self.rows])
+        return [t.split("/")[1] for t in topics if t.count("/") == 2 and t.endswith("/signals")]
 
 
 def read_log(path: str | Path) -> LogContents:
@@ -98,7 +122,8 @@ def read_log(path: str | Path) -> LogContents:
     The file is walked record by record (opcode, length, content). A file that ends inside a record yields
     what precedes the cut (``truncated``); a record that cannot be read (a bad length, CRC or compressed
     payload) is skipped up to the next intact chunk, and what follows is recovered (``corrupt_at``).
-    JSON messages with a ``bondbench.*`` schema are decoded; others (``/tf``, ``/scene``) are only counted.
+    Sample messages with a ``bondbench/msg/*`` ros2msg schema (CDR) or a ``bondbench.*`` JSON schema (the
+    metrics; older logs' samples) are decoded; others (``/tf``, ``/scene``) are only counted.
     """
     path = Path(path)
     if path.exists() and not path.is_file():
@@ -164,6 +189,7 @@ class _Records:
         self.log = log
         self.schemas: dict[int, Schema] = {}
         self.channels: dict[int, Channel] = {}
+        self.fields: dict[int, tuple[str, ...]] = {}  # ros2msg schema id -> its float64 fields (empty: foreign)
 
     @staticmethod
     def _parse(record: bytes) -> list:
@@ -216,7 +242,19 @@ class _Records:
         info.count += 1
         info.first_ns, info.last_ns = min(info.first_ns, msg.log_time), max(info.last_ns, msg.log_time)
         log.messages += 1
-        if schema is not None and schema.name.startswith("bondbench.") and channel.message_encoding == "json":
+        if schema is None:
+            return
+        if schema.name.startswith(SAMPLE_SCHEMA_PREFIX) and channel.message_encoding == "cdr":
+            fields = self.fields.get(schema.id)
+            if fields is None:
+                fields = self.fields[schema.id] = tuple(schema_fields(schema.data.decode("utf-8", "replace")) or ())
+            kept = log.samples.setdefault(channel.topic, (fields, []))
+            fits = fields and kept[0] == fields and len(msg.data) == 4 + 8 * len(fields)
+            if fits and msg.data[:4] == CDR_HEADER:
+                kept[1].append(msg.data)
+            else:
+                log.undecoded += 1
+        elif schema.name.startswith("bondbench.") and channel.message_encoding == "json":
             row = _sample(msg.data)
             if row is None:
                 log.undecoded += 1
@@ -313,6 +351,9 @@ def state_line(log: LogContents) -> str:
         parts.append(f"TRUNCATED ({log.cut_reason})")
     state = "; ".join(parts) or "intact"
     extra = f", {log.undecoded} undecodable" if log.undecoded else ""
+    if log.truncated or log.corrupt_at or log.status != "complete":
+        ends = [f"{model} to t = {last:.6g} s" for model in log.models if (last := log.last_time(model)) is not None]
+        extra += f"; signals {', '.join(ends)}" if ends else "; no signals"
     return f"{log.path}: run {log.status}; file {state}; {log.messages} messages recovered{extra}"
 
 
@@ -360,7 +401,7 @@ def print_diff(log: LogContents) -> None:
 def write_csv(log: LogContents, out: Path) -> list[Path]:
     """One CSV per model signals channel and for ``/inputs``: ``<out stem>_<name>.csv``, ``t`` first."""
     tables = {model: log.signals(model) for model in log.models}
-    inputs = columns(log.rows.get(INPUTS_TOPIC, []))
+    inputs = log.table(INPUTS_TOPIC)
     if inputs:
         tables["inputs"] = inputs
     written = []

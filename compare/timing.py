@@ -2,10 +2,11 @@
 
 Every timed thing is a whole call (for a model: ``machine.simulate``, from the scenario's inputs to its
 signals). Each call runs once untimed first (numba compiles or loads its cache, MuJoCo compiles the MJCF, the
-model is built and settled); that first call's wall time is kept as its own figure. Then the calls are repeated
-interleaved (a, b, a, b, ...) so that a slow spell of a shared machine falls on every setting alike, and each is
-summarised by its median and spread. Ratios are taken repeat by repeat from the same run (paired), never from two
-single timings. Nothing here decides pass or fail: speed lives in ``bondbench bench``, not in tests.
+model is built and settled); that first call's wall time is kept as its own figure, without the time it spent
+writing the log it streamed into (kept apart as ``sink_s``). Then the calls are repeated interleaved (a, b, a,
+b, ...) so that a slow spell of a shared machine falls on every setting alike, and each is summarised by its
+median and spread. Ratios are taken repeat by repeat from the same run (paired), never from two single timings.
+Nothing here decides pass or fail: speed lives in ``bondbench bench``, not in tests.
 """
 
 from __future__ import annotations
@@ -57,14 +58,16 @@ class Spread:
 class CallTiming:
     """Timings (s) of one whole call over its repeats: wall, process CPU, and the call's own inner-loop figure.
 
-    ``first_s`` is the wall time of the untimed first call (compiles, model build, caches): the part of it
-    above the warm median is ``compile_s``.
+    ``first_s`` is the wall time of the untimed first call (compiles, model build, caches) without the
+    ``sink_s`` seconds it spent handing its results to a sink (the log it streamed into): the part of it above
+    the warm median is ``compile_s``.
     """
 
     first_s: float
     wall_s: tuple[float, ...]
     cpu_s: tuple[float, ...]
     inner_s: tuple[float, ...]
+    sink_s: float = 0.0
 
     @property
     def wall(self) -> Spread:
@@ -103,22 +106,28 @@ class Measured(Generic[T]):
     failed: dict[str, SimulationError]  # label -> the error of a call that diverged
 
 
+Streamed = tuple[Callable[[], T], Callable[[], float]]  # a first call and the seconds it spent in its sink
+
+
 def first_calls(
-    calls: Mapping[str, Callable[[], T]],
+    calls: Mapping[str, Callable[[], T]], streamed: Mapping[str, Streamed] | None = None
 ) -> tuple[dict[str, T], dict[str, float], dict[str, SimulationError]]:
-    """Run each call once, untimed for the figures (its wall time is returned as the first-call figure).
+    """Run each call once, untimed for the figures; per label the first call's wall time (s) less the time it
+    spent in its sink. ``streamed`` replaces a label's first call by one that streams its results
+    (``(call, seconds)``: ``seconds()`` is the time spent in the sink, read after the call).
 
     A call raising :class:`SimulationError` (it diverged) is returned in the third dict, not raised.
     """
     results, first, failed = {}, {}, {}
     for label, call in calls.items():
+        call, sink = (streamed or {}).get(label, (call, lambda: 0.0))
         t0 = time.perf_counter()
         try:
             results[label] = call()
         except SimulationError as err:
             failed[label] = err
             continue
-        first[label] = time.perf_counter() - t0
+        first[label] = max(time.perf_counter() - t0 - sink(), 0.0)
     return results, first, failed
 
 
@@ -141,12 +150,22 @@ def repeat_calls(
     return out
 
 
-def measure(calls: Mapping[str, Callable[[], T]], repeat: int, inner: Callable[[T], float]) -> Measured[T]:
-    """Each call once untimed, then ``repeat`` interleaved timed rounds of the calls that did not fail."""
-    results, first, failed = first_calls(calls)
+def measure(
+    calls: Mapping[str, Callable[[], T]],
+    repeat: int,
+    inner: Callable[[T], float],
+    streamed: Mapping[str, Streamed] | None = None,
+) -> Measured[T]:
+    """Each call once untimed (``streamed``: the first calls that feed a sink, see :func:`first_calls`), then
+    ``repeat`` interleaved timed rounds of the calls that did not fail (``calls``, which feed none)."""
+    results, first, failed = first_calls(calls, streamed)
     ok = {label: call for label, call in calls.items() if label in results}
     timed = repeat_calls(ok, repeat, inner)
-    timings = {label: CallTiming(first[label], tuple(w), tuple(c), tuple(i)) for label, (w, c, i) in timed.items()}
+    sinks = {label: seconds() for label, (_, seconds) in (streamed or {}).items()}
+    timings = {
+        label: CallTiming(first[label], tuple(w), tuple(c), tuple(i), sink_s=sinks.get(label, 0.0))
+        for label, (w, c, i) in timed.items()
+    }
     return Measured(results, timings, failed)
 
 

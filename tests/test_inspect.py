@@ -49,7 +49,7 @@ def test_summary_lists_channels_rates_ranges_and_metadata(log_path, capsys):
     assert run(parse(log_path)) == 0
     out = capsys.readouterr().out
     lines = {line.split()[0]: line.split() for line in out.splitlines() if line.startswith("/")}
-    assert lines["/fullbody/signals"][1:6] == ["bondbench.TruckSignals", "2001", "1000", "0", ".."]
+    assert lines["/fullbody/signals"][1:6] == ["bondbench/msg/TruckSignals", "2001", "1000", "0", ".."]
     assert lines["/fullbody/signals"][6] == "2"
     assert lines["/reduced/signals"][2:4] == ["1001", "500"]
     assert lines["/metrics"][2:4] == ["1", "-"]
@@ -92,7 +92,7 @@ def test_csv_one_file_per_channel_round_trips(log_path, tmp_path, capsys):
     assert written == ["run_fullbody.csv", "run_inputs.csv", "run_reduced.csv"]
     with open(tmp_path / "run_reduced.csv") as f:
         rows = list(csv.reader(f))
-    assert rows[0] == ["t", "base_heave", "susp_force_rl", "cab_roll"]
+    assert rows[0] == ["t", "base_heave", "cab_roll", "susp_force_rl"]  # the machine's signal order
     table = np.array(rows[1:], dtype=float)
     assert table.shape == (1001, 4)
     assert np.array_equal(table[:, 1], read_log(log_path).signals("reduced")["base_heave"])

@@ -1,6 +1,7 @@
 """MCAP logs: signals round-trip exactly, every message fits its schema, the 3D scene matches the MJCF."""
 
 import json
+import struct
 
 import jsonschema
 import mujoco
@@ -70,23 +71,40 @@ def test_every_signal_round_trips_exactly(tmp_path, truck_model):
     assert np.array_equal(read_log(path).signals("fullbody")["susp_defl_rl"], fullbody.signals["susp_defl_rl"])
 
 
+def cdr_fields(schema_text: str) -> list[str]:
+    """The fields of a ros2msg schema of float64 fields, parsed here independently of the writer's reader."""
+    out = []
+    for line in schema_text.splitlines():
+        code = line.split("#")[0].split()
+        if code:
+            assert code[0] == "float64" and len(code) == 2, line
+            out.append(code[1])
+    return out
+
+
 def test_every_message_validates_against_its_channel_schema(tmp_path, truck_model):
     path = tmp_path / "run.mcap"
     write_run(path, truck_model)
     seen: dict[str, int] = {}
     validators = {}
     for schema, channel, message in messages(path):
-        if schema.id not in validators:
-            assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
-            body = json.loads(schema.data)
-            jsonschema.Draft202012Validator.check_schema(body)
-            validators[schema.id] = jsonschema.Draft202012Validator(body)
-        validators[schema.id].validate(json.loads(message.data))
+        if schema.encoding == "ros2msg":  # samples: CDR, a little-endian header then one float64 per field
+            assert channel.message_encoding == "cdr" and message.data[:4] == b"\x00\x01\x00\x00"
+            fields = cdr_fields(schema.data.decode())
+            assert fields[0] == "t" and len(message.data) == 4 + 8 * len(fields)
+            assert struct.unpack_from("<d", message.data, 4)[0] * 1e9 == pytest.approx(message.log_time, abs=1)
+        else:
+            if schema.id not in validators:
+                assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
+                body = json.loads(schema.data)
+                jsonschema.Draft202012Validator.check_schema(body)
+                validators[schema.id] = jsonschema.Draft202012Validator(body)
+            validators[schema.id].validate(json.loads(message.data))
         seen[f"{channel.topic} {schema.name}"] = seen.get(f"{channel.topic} {schema.name}", 0) + 1
     assert seen == {
-        "/inputs bondbench.TruckInputs": 300,
-        "/reduced/signals bondbench.TruckSignals": 300,
-        "/fullbody/signals bondbench.TruckSignals": 300,
+        "/inputs bondbench/msg/TruckInputs": 300,
+        "/reduced/signals bondbench/msg/TruckSignals": 300,
+        "/fullbody/signals bondbench/msg/TruckSignals": 300,
         "/scene foxglove.SceneUpdate": 2,
         "/tf foxglove.FrameTransforms": 600,
         "/metrics bondbench.Metrics": 1,
@@ -111,13 +129,29 @@ def test_schema_rejects_what_it_should():
 def test_signal_schema_carries_units_and_is_shared(tmp_path, truck_model):
     path = tmp_path / "run.mcap"
     write_run(path, truck_model)
-    schemas = {c.topic: json.loads(s.data) for s, c, _ in messages(path)}
-    assert schemas["/reduced/signals"] == schemas["/fullbody/signals"]
-    props = schemas["/fullbody/signals"]["properties"]
-    assert props["susp_defl_rl"]["description"].endswith("(m)")
-    assert "suspension deflection" in props["susp_defl_rl"]["description"]
-    assert props["susp_force_rl"]["description"].endswith("(N)")
-    assert set(schemas["/inputs"]["properties"]) == {"t", *INPUTS}
+    schemas = {c.topic: s for s, c, _ in messages(path)}
+    assert schemas["/reduced/signals"].id == schemas["/fullbody/signals"].id  # one schema, registered once
+    lines = {line.split()[1]: line for line in schemas["/fullbody/signals"].data.decode().splitlines()
+             if not line.startswith("#")}  # fmt: skip
+    assert list(lines) == names_of(SIGNALS)  # every signal, in the machine's order, t first
+    assert lines["susp_defl_rl"].endswith("(m)") and "suspension deflection" in lines["susp_defl_rl"]
+    assert lines["susp_force_rl"].endswith("(N)")
+    assert cdr_fields(schemas["/inputs"].data.decode()) == ["t", "road_fl", "road_rate_rr"]  # the inputs given
+
+
+def test_foxglove_message_paths_of_the_layouts_resolve_to_schema_fields(tmp_path, truck_model):
+    """The shipped layouts plot ``/<model>/signals.<field>``: each such field is a field of the logged schema."""
+    from bondbench.compare.registry import get
+
+    path = tmp_path / "run.mcap"
+    write_run(path, truck_model)
+    schemas = {c.topic: cdr_fields(s.data.decode()) for s, c, _ in messages(path) if s.encoding == "ros2msg"}
+    layout = json.loads(get("truck").foxglove_layout.read_text())
+    paths = [p["value"] for k, v in layout["configById"].items() if k.startswith("Plot!") for p in v["paths"]]
+    assert paths
+    for value in paths:
+        topic, field = value.split(".", 1)
+        assert field in schemas[topic], value
 
 
 def test_log_time_is_simulated_time_and_metadata_is_kept(tmp_path, truck_model):
@@ -213,7 +247,7 @@ def test_a_log_being_written_is_readable_up_to_the_last_chunk(tmp_path):
     log.write_signals(result)
     assert not path.exists() and log.part == tmp_path / "live.mcap.part"  # moved into place when whole
     live = read_log(log.part)  # the writer is still open: no summary, no footer yet
-    size = len(json.dumps({k: float(v[0]) for k, v in result.signals.items()}))
+    size = 4 + 8 * len(names_of(SIGNALS))  # one CDR sample of every truck signal
     assert live.truncated
     assert 2000 - CHUNK_SIZE // size - 1 <= live.messages < 2000
     log.close()

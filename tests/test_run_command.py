@@ -1,6 +1,6 @@
 """`bondbench run` end to end: the MCAP file it writes holds what the issue promises, and reads back."""
 
-import json
+import struct
 
 import numpy as np
 from mcap.reader import make_reader
@@ -25,7 +25,7 @@ REQUIRED = (
 )
 
 
-def test_run_truck_reduced_writes_signals_with_a_jsonschema(tmp_path, capsys):
+def test_run_truck_reduced_writes_signals_as_cdr_with_a_ros2msg_schema(tmp_path, capsys):
     out = tmp_path / "run.mcap"
     assert main(["run", "truck", "--model", "reduced", "--speed", "60", "--control", "pid", "--duration", "1.5",
                  "--out", str(out)]) == 0  # fmt: skip
@@ -33,14 +33,16 @@ def test_run_truck_reduced_writes_signals_with_a_jsonschema(tmp_path, capsys):
         reader = make_reader(f)
         summary = reader.get_summary()
         topics = {c.topic: summary.schemas[c.schema_id] for c in summary.channels.values()}
+        channels = {c.topic: c for c in summary.channels.values()}
         first = next(reader.iter_messages(topics=["/reduced/signals"]))[2]
     assert "/reduced/signals" in topics and "/fullbody/signals" not in topics
     schema = topics["/reduced/signals"]
-    assert schema.encoding == "jsonschema"
-    fields = json.loads(schema.data)["properties"]
-    assert set(REQUIRED) <= set(fields) and "(m)" in fields["susp_defl_rl"]["description"]
-    message = json.loads(first.data)
-    assert set(message) == set(names_of(SIGNALS)) and message["t"] == 0.0
+    assert schema.encoding == "ros2msg" and channels["/reduced/signals"].message_encoding == "cdr"
+    lines = {line.split()[1]: line for line in schema.data.decode().splitlines() if line.startswith("float64 ")}
+    assert set(REQUIRED) <= set(lines) and lines["susp_defl_rl"].endswith("(m)")
+    assert list(lines) == names_of(SIGNALS) and len(first.data) == 4 + 8 * len(lines)
+    values = dict(zip(lines, struct.unpack_from(f"<{len(lines)}d", first.data, 4), strict=True))
+    assert values["t"] == 0.0
     signals = read_signals(out, "reduced")
     assert signals["t"][-1] == 1.5 and len(signals["t"]) == 751
     # PID on both rear suspensions: the run starts at equilibrium and the bump moves the rear later
