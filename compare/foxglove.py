@@ -76,6 +76,31 @@ def frame_transform(t_ns: int, parent: str, child: str, pos: Sequence[float], q_
     }
 
 
+def frame_transforms_json(
+    times_ns: Sequence[int], parent: str, frames: Sequence[str], poses: Sequence[np.ndarray]
+) -> list[bytes]:
+    """One ``foxglove.FrameTransforms`` JSON message per time ``times_ns[i]``: a transform of each of ``frames``
+    from row ``i`` of its ``poses`` array ((n, 7): x, y, z (m), qw, qx, qy, qz), the same objects as
+    :func:`frame_transform` builds, formatted from one template per frame (the 3D view logs thousands)."""
+    quoted = [json.dumps(f).replace("%", "%%") for f in frames]
+    templates = [
+        '{"timestamp":{"sec":%d,"nsec":%d},"parent_frame_id":' + json.dumps(parent).replace("%", "%%")
+        + ',"child_frame_id":' + name + ',"translation":{"x":%r,"y":%r,"z":%r},'
+        '"rotation":{"x":%r,"y":%r,"z":%r,"w":%r}}'
+        for name in quoted
+    ]  # fmt: skip
+    rows = [np.asarray(p, dtype=float).tolist() for p in poses]  # Python floats: repr is JSON's number text
+    out = []
+    for i, t_ns in enumerate(times_ns):
+        sec, nsec = divmod(int(t_ns), 1_000_000_000)
+        parts = []
+        for template, row in zip(templates, rows, strict=True):
+            x, y, z, qw, qx, qy, qz = row[i]
+            parts.append(template % (sec, nsec, x, y, z, qx, qy, qz, qw))
+        out.append(('{"transforms":[' + ",".join(parts) + "]}").encode())
+    return out
+
+
 def cube(pos: Sequence[float], q_wxyz: Sequence[float], size: Sequence[float], rgba: Sequence[float]) -> dict:
     """A ``CubePrimitive``; ``size`` is the full edge length along each axis (m)."""
     return {"pose": pose(pos, q_wxyz), "size": vector3(size), "color": color(rgba)}

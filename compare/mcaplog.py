@@ -339,13 +339,14 @@ class RunLog:
         first = (-frames.seen) % frames.stride
         frames.seen += len(times)
         tf = self._json_channel(TF_TOPIC, foxglove.FRAME_TRANSFORMS_SCHEMA)
+        picked = times[first :: frames.stride]
+        texts = foxglove.frame_transforms_json(
+            picked, WORLD_FRAME, [frame for frame, _ in poses], [p[first :: frames.stride] for _, p in poses]
+        )
 
         def add() -> None:
-            for i in range(first, len(times), frames.stride):
-                t_ns = times[i]
-                transforms = [foxglove.frame_transform(t_ns, WORLD_FRAME, frame, p[i, :3], p[i, 3:])
-                              for frame, p in poses]  # fmt: skip
-                self._add(tf, t_ns, json.dumps({"transforms": transforms}).encode())
+            for t_ns, text in zip(picked, texts, strict=True):
+                self._add(tf, t_ns, text)
 
         self._guarded(add)
 

@@ -291,3 +291,16 @@ def test_bad_data_is_refused_with_the_name_and_time(tmp_path, truck_model):
             log.write_metrics({"model": object()})
     with pytest.raises(LogError, match="metadata scenario.speed must be a str"):
         RunLog(tmp_path / "y.mcap", "truck", SIGNALS, INPUTS, {"scenario": {"speed": 60}})
+
+
+def test_frame_transforms_text_is_the_json_of_frame_transform():
+    """The templated /tf text parses to exactly what :func:`foxglove.frame_transform` builds, awkward values too."""
+    rng = np.random.default_rng(3)
+    poses = [rng.normal(size=(4, 7)) * 10.0 ** rng.integers(-9, 9, size=(4, 7)) for _ in range(2)]
+    times = [0, 999_999_999, 1_500_000_000, 12_345_678_901]
+    texts = foxglove.frame_transforms_json(times, "world", ["fullbody/base", 'odd "%d" name'], poses)
+    for i, (t_ns, text) in enumerate(zip(times, texts, strict=True)):
+        expected = [foxglove.frame_transform(t_ns, "world", f, p[i, :3], p[i, 3:])
+                    for f, p in zip(["fullbody/base", 'odd "%d" name'], poses, strict=True)]  # fmt: skip
+        assert json.loads(text) == {"transforms": expected}
+    assert jsonschema.Draft202012Validator(foxglove.FRAME_TRANSFORMS_SCHEMA).is_valid(json.loads(texts[2]))
