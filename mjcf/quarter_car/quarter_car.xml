@@ -7,6 +7,11 @@
        RK4's stability limit; `bondbench bench --machine quarter_car` lists the other settings. -->
   <option timestep="0.0005" integrator="RK4" gravity="0 0 -9.81"/>
 
+  <custom>
+    <!-- the active suspension's control rate: one action per 1 ms (2 timesteps), the scenarios' sample rate -->
+    <numeric name="ctrl_rate_hz" data="1000"/>
+  </custom>
+
   <default>
     <default class="quarter_car">
       <joint type="slide" axis="0 0 1" damping="0" armature="0" limited="false"/>
@@ -49,4 +54,10 @@
     <spatial name="susp" class="spring" stiffness="20000" damping="1500">
       <site site="body_susp"/><site site="wheel_susp"/></spatial>
   </tendon>
+
+  <actuator>
+    <!-- Active suspension: a force along the suspension (N, positive pushes body and wheel apart, as a compressed
+         spring does), limited to half the sprung weight; ctrl 0 leaves the passive car. -->
+    <motor name="susp_act" tendon="susp" gear="1" ctrllimited="true" ctrlrange="-2000 2000"/>
+  </actuator>
 </mujoco>
