@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
-import inspect
 import json
 import platform
 import time
@@ -21,7 +20,7 @@ import mujoco
 import numpy as np
 
 from bondbench.mjcf.files import compile_file
-from bondbench.mjcf.results import SimResult
+from bondbench.mjcf.results import SimResult, Sink
 
 from .comparison import compare
 from .machine import Counts, Setting
@@ -56,27 +55,25 @@ def run(
 
     The log is opened before the models run: metadata and inputs first, then each model's signals and ``/tf``
     poses as its first call streams them (``sink``, every slice flushed to the OS), the metrics last; a run
-    killed at any moment leaves a ``.part`` log readable up to its last slice. A model that does not stream
-    (its adapter takes no ``sink`` or never calls it) has its whole result written when it returns. The time
-    spent writing is reported apart from the first call's (``CallTiming.sink_s``); the timed repeats write
-    nothing.
+    killed at any moment leaves a ``.part`` log readable up to its last slice (a full model's slices span at
+    most ``mjcf.timing.STREAM_SECONDS`` of simulated time). A model that does not stream (it never calls the
+    sink) has its whole result written when it returns. The time spent writing is reported apart from the first
+    call's (``CallTiming.sink_s``); the timed repeats write nothing.
     """
     machine = get(scenario.machine)
     if machine.variants:
         setting = replace(setting or Setting(), reduced=machine.variant(reduced or (setting and setting.reduced)))
     chosen = [name for name in MODELS if name in models]
-    streams = _accepts_sink(machine.simulate)
 
-    def call(name: str, sink: Callable[[SimResult], None] | None = None) -> Callable[[], tuple[SimResult, Counts]]:
-        extra = {"sink": sink} if streams else {}
-        return lambda: machine.simulate(scenario, name, mjcf, setting, **extra)
+    def call(name: str, sink: Sink | None = None) -> Callable[[], tuple[SimResult, Counts]]:
+        return lambda: machine.simulate(scenario, name, mjcf, setting, sink=sink)
 
     with contextlib.ExitStack() as stack:
         writer = stack.enter_context(_open_log(scenario, mjcf, Path(log))) if log is not None else None
         first = {}
         for name in chosen if writer else ():
             stream = writer.stream(name)
-            first[name] = (stream.whole(call(name, stream if streams else None)), stream.seconds)
+            first[name] = (stream.whole(call(name, stream)), stream.seconds)
         measured = measure({name: call(name) for name in chosen}, repeat, lambda r: r[0].stats.wall_time_s, first)
         for err in measured.failed.values():  # a diverged model: its error, as simulate itself raises it
             raise err
@@ -92,11 +89,6 @@ def run(
             writer.finish(outcome)
             outcome.log_path = Path(log)
     return outcome
-
-
-def _accepts_sink(simulate: Callable) -> bool:
-    """Whether a machine adapter's ``simulate`` takes the streaming ``sink`` (interface B)."""
-    return "sink" in inspect.signature(simulate).parameters
 
 
 def sample_times(scenario: Scenario) -> np.ndarray:
