@@ -70,15 +70,16 @@ def _variants() -> list[str]:
     return list(dict.fromkeys(v for m in machines().values() for v in m.variants))
 
 
-def build_parser() -> argparse.ArgumentParser:
-    names = list(machines())
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The ``bondbench`` parser; ``only`` (a machine name): just ``run ONLY``, the one machine imported (a
+    ``run`` loads neither the other machines' models nor what the other commands need)."""
     parser = _Parser(prog="bondbench", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"bondbench {_version()}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     run_p = sub.add_parser("run", help="run one scenario on one or both models and write an MCAP log")
     machine_sub = run_p.add_subparsers(dest="machine", required=True, parser_class=_Parser, metavar="MACHINE")
-    for name, machine in machines().items():
+    for name, machine in ({only: get(only)} if only else machines()).items():
         one = machine_sub.add_parser(name, help=machine.description)
         one.add_argument("--model", choices=["reduced", "fullbody", "both"], default="both", help="default both")
         one.add_argument(
@@ -91,13 +92,14 @@ def build_parser() -> argparse.ArgumentParser:
         if machine.variants:
             one.add_argument("--reduced", choices=machine.variants, default=machine.default_variant,
                              help=f"reduced model variant (default {machine.default_variant})")  # fmt: skip
-        one.add_argument(
-            "--out", type=Path, default=Path("run.mcap"), help="MCAP file to write (default run.mcap)"
-        )
+        one.add_argument("--out", type=Path, default=Path("run.mcap"), help="MCAP file to write (default run.mcap)")
         one.add_argument("--force", action="store_true", help="write --out over an existing file that is not a log")
         if machine.check is not None:
             one.add_argument("--mjcf", type=_existing, help=f"your own {name} MJCF, or a built-in model folder")
+    if only:
+        return parser
 
+    names = list(machines())
     val = sub.add_parser("validate", help="run the validation suite and write a report")
     val.add_argument("--machine", choices=names, action="append", help="only this machine (repeatable)")
     val.add_argument("--scenario", action="append", help="only this scenario name or file (repeatable)")
@@ -171,6 +173,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
 def cmd_validate(args: argparse.Namespace) -> int:
     from .validate import validate  # noqa: PLC0415 - plotting is imported only by the commands that draw
+
     chosen = args.machine
     if args.mjcf is not None:
         fixed = [m for m in chosen or [] if m not in _swappable()]
@@ -282,6 +285,8 @@ def cmd_render(args: argparse.Namespace) -> int:
     count = render.render(track, args.out, fps=args.fps, size=(width, height), seconds=args.seconds)
     print(f"wrote {args.out} ({count} frames, {count / args.fps:.1f} s at {args.fps:g} fps)")
     return 0
+
+
 def cmd_sweep(args: argparse.Namespace) -> int:
     """Run a sweep; exit 0 when every variant ran and passed its checks, 1 when one failed or missed one."""
     from .sweep import load
@@ -343,9 +348,20 @@ def main(argv: list[str] | None = None) -> int:
     return status
 
 
+def _parser_for(argv: list[str]) -> argparse.ArgumentParser:
+    """For ``run MACHINE ...`` of a machine that :func:`~.registry.get` finds alone, a parser of that one command
+    (the other machines are never imported); else the whole parser."""
+    if len(argv) >= 2 and argv[0] == "run" and not argv[1].startswith("-"):
+        try:
+            return build_parser(only=get(argv[1]).name)
+        except BondbenchError:  # not a machine: the whole parser names the choices
+            pass
+    return build_parser()
+
+
 def _main(argv: list[str] | None, notes: list[str]) -> int:
     try:
-        args = build_parser().parse_args(argv)
+        args = _parser_for(sys.argv[1:] if argv is None else argv).parse_args(argv)
         return COMMANDS[args.command](args)
     except BondbenchError as err:
         text = str(err).removeprefix("bondbench: ").removeprefix("error: ")

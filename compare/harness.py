@@ -131,6 +131,7 @@ class LogWriter:
         self.model = compile_file(machine.model_file(mjcf))
         self.world = machine.world(scenario, mjcf) if machine.world else None
         self.stride = max(1, round(scenario.sample_rate / TF_RATE_HZ))
+        self.samples = 0  # model samples written so far, every model's
         t = sample_times(scenario)
         log.write_inputs(t, machine.inputs(scenario, mjcf)(t))
         log.flush()
@@ -172,6 +173,7 @@ class Stream:
         log.write_tf(self._drawn(part))
         log.flush()
         self.samples += len(part.t)
+        self.writer.samples += len(part.t)
         self.spent += time.perf_counter() - t0
 
     def _drawn(self, part: SimResult) -> SimResult:
@@ -195,9 +197,17 @@ class Stream:
 
 @contextlib.contextmanager
 def _open_log(scenario: Scenario, mjcf: Path | None, path: Path) -> Iterator[LogWriter]:
+    """The run's log, finished on leaving (``aborted`` on an error), or discarded when the run fails before any
+    model's sample was written (a bad input leaves no file)."""
     machine = get(scenario.machine)
     with RunLog(path, machine.name, machine.signals, machine.input_names, metadata(scenario, mjcf)) as log:
-        yield LogWriter(scenario, mjcf, log)
+        writer = LogWriter(scenario, mjcf, log)
+        try:
+            yield writer
+        except BaseException:
+            if not writer.samples:
+                log.discard()
+            raise
 
 
 def write_log(outcome: Outcome, path: Path) -> None:

@@ -223,6 +223,15 @@ class RunLog:
                 raise LogError(f"{self.path}: cannot move the finished log into place ({err.strerror}); it is "
                                f"{self.part}") from None  # fmt: skip
 
+    def discard(self) -> None:
+        """Close without finishing and remove the ``.part`` (a run that failed before anything worth keeping was
+        written leaves no file, and whatever lay at ``path`` before is untouched). Idempotent with :meth:`close`."""
+        if self._closed:
+            return
+        self._closed = True
+        self._file.close()
+        self.part.unlink(missing_ok=True)
+
     def flush(self) -> None:
         """End the chunk in progress and hand it to the OS: what was written so far survives a kill."""
         self._guarded(self._writer.flush)  # the chunk, and the file (the writer flushes its stream)

@@ -6,19 +6,21 @@ signal family's nominal size so that numerical noise is never blown up into an a
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import cache
 from pathlib import Path
+from types import ModuleType
+from typing import TYPE_CHECKING
 
-import matplotlib
 import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.axes import Axes  # noqa: E402
+from .metrics import resample
+from .registry import get
+from .results import MODELS, REFERENCE, Outcome
+from .scenarios import ScenarioError, floor_for
 
-from .metrics import resample  # noqa: E402
-from .registry import get  # noqa: E402
-from .results import MODELS, REFERENCE, Outcome  # noqa: E402
-from .scenarios import ScenarioError, floor_for  # noqa: E402
+if TYPE_CHECKING:
+    import matplotlib.pyplot as plt
+    from matplotlib.axes import Axes
 
 DPI = 150  # dots per inch of every saved figure
 PAGE_WIDTH_IN = 7.0  # inches: a figure fits an A4/letter page's text width
@@ -31,6 +33,25 @@ ERROR_COLOR = "tab:red"
 ERROR_LABEL = "reduced - full"
 # The error axis spans at least this fraction of the family's nominal floor: an error below it is noise.
 ERROR_FLOOR_FRACTION = 1e-3
+
+
+@cache
+def pyplot() -> ModuleType:
+    """``matplotlib.pyplot`` on the Agg backend, imported on first use: commands that draw nothing (``bondbench
+    run``) never load matplotlib."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot
+
+    return matplotlib.pyplot
+
+
+def __getattr__(name: str) -> ModuleType:
+    """``plots.plt``: :func:`pyplot`, for the figure modules that draw with it."""
+    if name == "plt":
+        return pyplot()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def units(outcome: Outcome) -> dict[str, str]:
@@ -70,7 +91,7 @@ def style(ax: Axes) -> None:
 def save(fig: plt.Figure, path: Path) -> Path:
     """Lay out ``fig``, write it as a PNG at :data:`DPI` and close it."""
     fig.savefig(path, dpi=DPI)
-    plt.close(fig)
+    pyplot().close(fig)
     return path
 
 
@@ -124,7 +145,7 @@ def overlay_figure(outcome: Outcome, signals: Sequence[str], title: str = "") ->
     unit = units(outcome)
     ncols = 2 if len(signals) > 3 else 1
     nrows = -(-len(signals) // ncols)
-    fig = plt.figure(figsize=(PAGE_WIDTH_IN, 2.1 * nrows + 0.9), layout="constrained")
+    fig = pyplot().figure(figsize=(PAGE_WIDTH_IN, 2.1 * nrows + 0.9), layout="constrained")
     grid = fig.add_gridspec(2 * nrows, ncols, height_ratios=[3, 1] * nrows)
     first = None
     for i, name in enumerate(signals):

@@ -6,6 +6,7 @@ report read machines from here only.
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import pkgutil
 import tomllib
 from functools import cache
@@ -30,8 +31,25 @@ def machines() -> dict[str, Machine]:
     return found
 
 
+@cache
+def _alone(name: str) -> Machine | None:
+    """The machine of the package ``compare/<name>/``, imported without the others (None: no such package, or no
+    machine in it)."""
+    if not name.isidentifier():
+        return None
+    spec = importlib.util.find_spec(f"{package.__name__}.{name}")
+    if spec is None or spec.submodule_search_locations is None:
+        return None
+    machine = getattr(importlib.import_module(f"{package.__name__}.{name}"), "MACHINE", None)
+    return machine if isinstance(machine, Machine) and machine.name == name else None
+
+
 def get(name: str) -> Machine:
-    """The machine called ``name``; an unknown name raises :class:`ScenarioError` listing the known ones."""
+    """The machine called ``name`` (its own package alone is imported when it bears the machine's name); an unknown
+    name raises :class:`ScenarioError` listing the known ones."""
+    machine = _alone(name)
+    if machine is not None:
+        return machine
     known = machines()
     if name not in known:
         raise ScenarioError(f"unknown machine {name!r} (registered: {', '.join(known)})")
@@ -52,6 +70,13 @@ def read(path: str | Path) -> list[Scenario]:
 def builtin() -> dict[str, Scenario]:
     """Every built-in scenario by name, machine by machine."""
     return {s.name: s for path in scenario_files() for s in read(path)}
+
+
+@cache
+def builtin_of(machine: str) -> dict[str, Scenario]:
+    """The built-in scenarios of ``machine`` by name, read without importing the other machines."""
+    own = get(machine)
+    return {s.name: s for path in own.scenario_files for s in load_file(path, {own.name: own})}
 
 
 def resolve(name_or_path: str) -> list[Scenario]:

@@ -20,13 +20,15 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.special
-from scipy.interpolate import CubicSpline
 
 from bondbench.mjcf.errors import BondbenchError
 from bondbench.mjcf.names import Inputs
+
+if TYPE_CHECKING:
+    from scipy.interpolate import CubicSpline
 
 CLASSES = "ABCDEFGH"
 N0 = 0.1  # cycles/m, the reference spatial frequency
@@ -62,6 +64,8 @@ def psd(n: np.ndarray, road_class: str) -> np.ndarray:
 def coherence(n: np.ndarray, track: float) -> np.ndarray:
     """Coherence ``gamma(n) = 2 pi n B K1(2 pi n B)`` of two parallel tracks ``track`` = B metres apart on an
     isotropic road with w = 2 (module docstring); 1 at n = 0."""
+    import scipy.special  # here, not at import: a run without a random road never loads scipy
+
     z = 2.0 * np.pi * np.asarray(n, float) * track
     with np.errstate(invalid="ignore"):
         out = z * scipy.special.k1(np.where(z > 0, z, 1.0))
@@ -89,6 +93,8 @@ class RoadProfile:
     splines: dict[str, CubicSpline] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
+        from scipy.interpolate import CubicSpline
+
         splines = {side: CubicSpline(self.x, h, bc_type=((1, 0.0), "not-a-knot"))
                    for side, h in (("left", self.left), ("right", self.right))}  # fmt: skip
         object.__setattr__(self, "splines", splines)

@@ -27,7 +27,7 @@ from bondbench.reduced.quarter_car.stepper import QuarterCarStepper
 from ..arguments import add_run_window, one_off
 from ..arguments import positive as _positive
 from ..machine import Counts, Setting
-from ..registry import builtin
+from ..registry import builtin_of
 from ..scenarios import Scenario
 from .options import SAMPLE_RATE
 
@@ -190,7 +190,7 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> None:
 
 def scenario_from_args(args: argparse.Namespace) -> Scenario:
     """A one-off quarter-car scenario from ``run`` options, with the built-in quarter-car tolerances."""
-    template = builtin()[TEMPLATE]
+    template = builtin_of("quarter_car")[TEMPLATE]
     options = replace(template.options, speed_kmh=args.speed, bump_height=args.bump_height,
                       bump_length=args.bump_length)  # fmt: skip
     return one_off(template, args, f"quarter_car_bump_{args.speed:g}kmh", options)

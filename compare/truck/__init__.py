@@ -8,9 +8,16 @@ from ..machine import Bench, Machine, Setting
 from . import options, runs
 from .analytic import analytic, report_notes
 from .comfort import SPEC as COMFORT
-from .figures import figures
 
 HERE = Path(__file__).resolve().parent
+
+
+def figures(outcomes, out):
+    """The truck's report figures (:func:`.figures.figures`), imported when drawn: ``run`` never loads matplotlib."""
+    from .figures import figures as draw
+
+    return draw(outcomes, out)
+
 
 MACHINE = Machine(
     name="truck",

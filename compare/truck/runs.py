@@ -23,7 +23,7 @@ from bondbench.reduced.truck.params import TruckParams
 from ..arguments import add_run_window, one_off
 from ..arguments import positive as _positive
 from ..machine import Counts, Setting
-from ..registry import builtin
+from ..registry import builtin_of
 from ..roads import CLASSES, check_seed
 from ..scenarios import Scenario, ScenarioError
 from .options import RIGS, SAMPLE_RATE
@@ -139,7 +139,7 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> None:
 
 def scenario_from_args(args: argparse.Namespace) -> Scenario:
     """A one-off truck scenario from ``run`` options, with the built-in truck tolerances."""
-    template = builtin()[TEMPLATE]
+    template = builtin_of("truck")[TEMPLATE]
     options = replace(
         template.options,
         speed_kmh=args.speed,
