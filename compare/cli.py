@@ -108,7 +108,9 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     val.add_argument("--mjcf", type=_existing, help=f"run the {'/'.join(_swappable())} scenarios on your own MJCF")
     val.add_argument("--no-logs", action="store_true", help="do not write the MCAP logs (the report only)")
     val.add_argument("--force", action="store_true", help="write into a --report folder that holds other files")
-    val.add_argument("--no-overlays", action="store_true", help="leave out the per-scenario overlay plots")
+    val.add_argument("--overlays", action=argparse.BooleanOptionalAction, default=False,
+                     help="draw one overlay plot per scenario (default: not drawn; --no-overlays, the default, "
+                     "leaves them out)")  # fmt: skip
     val.add_argument("--frontier", action="store_true", help="add each machine's speed/accuracy frontier (bench)")
     if _variants():
         val.add_argument("--reduced", choices=_variants(), help="reduced model variant of the machines that have it "
@@ -189,7 +191,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
         mjcf=args.mjcf,
         logs=not args.no_logs,
         reduced=getattr(args, "reduced", None),
-        overlays=not args.no_overlays,
+        overlays=args.overlays,
         frontier=args.frontier,
     )
 

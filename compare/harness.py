@@ -165,6 +165,7 @@ class Stream:
         log, model = self.writer.log, self.writer.model
         if part.model != self.model:
             raise LogError(f"{log.path}: a {part.model} slice came through the {self.model} sink")
+        require_finite(part, f"scenario {self.writer.scenario.name}")  # the same error as a run without a log
         if self.drawn is None:
             self.drawn = [b for b in part.poses if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, b) >= 0]
             offset = REDUCED_OFFSET_Y if self.model == "reduced" else 0.0

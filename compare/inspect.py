@@ -90,7 +90,7 @@ class LogContents:
         is missing because the writer was killed before it finished (a killed run's ``.part`` file)."""
         run = self.metadata.get("run")
         if not run:
-            return "truncated (no run record: the writer was killed or died before it finished)"
+            return "truncated (no run record: the writer was killed, or the file cut, before it finished)"
         return run.get("status", "unknown") + (f" ({run['error']})" if run.get("error") else "")
 
     def table(self, topic: str) -> dict[str, np.ndarray]:

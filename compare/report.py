@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 from .comfort import section as comfort_section
@@ -18,18 +19,51 @@ from .tables import all_signals_table, by_machine, speed_table, summary_table, w
 from .timing import host
 
 
+@dataclass(frozen=True)
+class Drawn:
+    """One machine's drawn part of the report: its paper figures (caption, PNG) and its comfort section's lines."""
+
+    figures: list[tuple[str, Path]]
+    comfort: list[str]
+
+
+def draw_machine(name: str, group: Sequence[Outcome], out: Path) -> Drawn:
+    """Draw one machine's paper figures and comfort plot into ``out/plots`` (in a worker process, see
+    :mod:`.validate`)."""
+    machine, plots = get(name), out / "plots"
+    comfort = comfort_section(group, machine.comfort, plots, out, name) if machine.comfort is not None else []
+    return Drawn(machine.figures(group, plots), comfort)
+
+
+def overlay_signals(o: Outcome) -> list[str]:
+    """The signals of a scenario's overlay plot: its checked ones, then the machine's extra ones (at most 14)."""
+    compared = {m.signal for m in o.metrics}
+    wanted = [t.signal for t in o.scenario.tolerances] + list(get(o.scenario.machine).extra_plots)
+    return [name for name in dict.fromkeys(wanted) if name in compared][:14]
+
+
+def draw_overlay(o: Outcome, out: Path) -> Path:
+    """Draw a compared scenario's overlay plot as ``out/plots/<scenario>.png`` (in a worker process)."""
+    return overlay(o, overlay_signals(o), out / "plots" / f"{o.scenario.name}.png")
+
+
 def write_report(
     out: Path,
     outcomes: Sequence[Outcome],
     analytic: Sequence[tuple[Check, str]],
     wall: float,
-    overlays: bool = True,
+    drawn: Mapping[str, Drawn] | None = None,
+    overlays: Mapping[str, Path] | None = None,
     frontiers: Sequence[Frontier] = (),
 ) -> Path:
-    """``out/report.md`` with the summary, speed and check tables, paper figures and (``overlays``) one overlay
-    plot per scenario; without them each scenario keeps its section, notes and every-signal table."""
+    """``out/report.md`` with the summary, speed and check tables, paper figures, comfort sections and one section
+    per scenario, with its overlay plot where ``overlays`` (scenario name -> PNG) has one.
+
+    ``drawn`` (machine -> :class:`Drawn`) holds what was drawn already; a machine missing from it is drawn here.
+    """
     plots = out / "plots"
     groups = by_machine(outcomes)
+    drawn = {name: (drawn or {}).get(name) or draw_machine(name, group, out) for name, group in groups.items()}
     checks = [c for o in outcomes for c in o.checks] + [c for c, _ in analytic]
     failed = sum(not c.passed for c in checks)
     lines = [
@@ -48,19 +82,17 @@ def write_report(
         lines += ["## Analytical checks", "", summary_table([c for c, _ in analytic]), ""]
         lines += [f"{note}\n" for _, note in analytic]
     lines += _speed(outcomes, frontiers, out, plots)
-    figures = [f for name, group in groups.items() for f in get(name).figures(group, plots)]
+    figures = [f for name in groups for f in drawn[name].figures]
     if figures:
         lines += ["## The paper's figures, both models", ""]
         lines += [f"**{title}**\n\n![{title}]({relpath(p, out)})\n" for title, p in figures]
     for name, group in groups.items():
         lines += get(name).report_notes(group)
-        spec = get(name).comfort
-        if spec is not None:
-            lines += comfort_section(group, spec, plots, out, name)
+        lines += drawn[name].comfort
     lines += ["## Every check", "", summary_table([c for o in outcomes for c in o.checks]), "", "## Overlays", ""]
     for o in outcomes:
         if o.compared:
-            lines += _overlay_section(o, out, plots, overlays)
+            lines += _overlay_section(o, out, (overlays or {}).get(o.scenario.name))
     path = out / "report.md"
     write_text(path, "\n".join(lines))
     return path
@@ -101,18 +133,14 @@ def _misses(outcomes: Sequence[Outcome]) -> list[str]:
     return lines + [""]
 
 
-def _overlay_section(o: Outcome, out: Path, plots: Path, draw: bool) -> list[str]:
-    """One scenario's overlay plot (checked signals, then the machine's extra ones; if ``draw``), notes, log."""
+def _overlay_section(o: Outcome, out: Path, picture: Path | None) -> list[str]:
+    """One scenario's section: its overlay plot (``picture``, when drawn), notes, log."""
     machine = get(o.scenario.machine)
-    compared = {m.signal for m in o.metrics}
-    wanted = [t.signal for t in o.scenario.tolerances] + list(machine.extra_plots)
-    signals = [name for name in dict.fromkeys(wanted) if name in compared][:14]
-    if draw:
-        path = overlay(o, signals, plots / f"{o.scenario.name}.png")
-        image = f"![{o.scenario.name}]({relpath(path, out)})"
+    if picture is not None:
+        image = f"![{o.scenario.name}]({relpath(picture, out)})"
     else:
         command = f"bondbench run {o.scenario.machine} --scenario {o.scenario.name}"
-        image = f"*Overlay not drawn (`--no-overlays`): `{command}`, then `bondbench inspect --plot` draws it.*"
+        image = f"*Overlay not drawn (`validate --overlays` draws it): `{command}`, then `bondbench inspect --plot`.*"
     lines = [
         f"### {o.scenario.name}",
         "",

@@ -1,10 +1,16 @@
-"""The validation suite: every built-in scenario on both models, analytical checks, one report, exit 0/1."""
+"""The validation suite: every built-in scenario on both models, analytical checks, one report, exit 0/1.
+
+The plots are drawn in :data:`PLOT_WORKERS` worker processes while the models run: each machine's paper figures
+and comfort plot as soon as its last scenario has run, each scenario's overlay (on request) as soon as it has.
+"""
 
 from __future__ import annotations
 
+import signal
 import sys
 import time
 from collections.abc import Sequence
+from concurrent.futures import Future, ProcessPoolExecutor
 from pathlib import Path
 
 from bondbench.mjcf.errors import BondbenchError
@@ -14,12 +20,13 @@ from .formatting import pct
 from .harness import run
 from .outputs import ReportLock
 from .registry import builtin, get, machines, resolve
-from .report import by_machine, write_report
+from .report import Drawn, by_machine, draw_machine, draw_overlay, write_report
 from .results import Check, Outcome
 from .scenarios import Scenario
 from .tables import worst_per_scenario
 
 FRONTIER_REPEAT = 3  # interleaved warm repeats of each frontier point (``bondbench bench`` takes --repeat)
+PLOT_WORKERS = 2  # processes drawing the report's plots beside the one running the models
 
 
 class ReportError(BondbenchError):
@@ -64,13 +71,13 @@ def validate(
     mjcf: Path | None = None,
     logs: bool = True,
     reduced: str | None = None,
-    overlays: bool = True,
+    overlays: bool = False,
     frontier: bool = False,
 ) -> int:
     """Run the suite, write ``report_dir/report.md`` with plots and MCAP logs; 0 if everything passed.
 
     ``reduced`` names the reduced variant of the machines that have it (None: each machine's default);
-    ``overlays`` False leaves out the per-scenario overlay plots (the paper's figures are always drawn);
+    ``overlays`` adds one overlay plot per scenario (the paper's figures are always drawn);
     ``frontier`` adds each machine's speed/accuracy frontier (``bondbench bench`` on its bench scenario)."""
     scenarios = select(machine_names, names, quick)
     if not scenarios:
@@ -97,18 +104,49 @@ def _run_suite(
     overlays: bool,
     frontier: bool,
 ) -> int:
-    """Run ``scenarios``, write the report, print the summary; 0 if every check passed."""
+    """Run ``scenarios`` (plots drawn beside them in worker processes), write the report, print the summary; 0 if
+    every check passed."""
+    pool = ProcessPoolExecutor(max_workers=PLOT_WORKERS, initializer=_quiet_worker)
+    try:
+        return _run_and_report(scenarios, report_dir, log_dir, mjcf, reduced, overlays, frontier, pool)
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _quiet_worker() -> None:
+    """A plot worker leaves Ctrl-C to the main process (which ends it), so an interrupt prints no worker traceback."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _run_and_report(
+    scenarios: Sequence[Scenario],
+    report_dir: Path,
+    log_dir: Path | None,
+    mjcf: Path | None,
+    reduced: str | None,
+    overlays: bool,
+    frontier: bool,
+    pool: ProcessPoolExecutor,
+) -> int:
     outcomes: list[Outcome] = []
+    pictures: dict[str, Future[Path]] = {}
+    drawings: dict[str, Future[Drawn]] = {}
+    last = {s.machine: i for i, s in enumerate(scenarios)}  # where each machine's scenarios end
     started = time.perf_counter()
     # no suite-wide warm-up: the harness runs each scenario's models once untimed before timing them (a
     # machine's first scenario does not compile what a later one needs, e.g. the loader's bump kernels)
-    for i, scenario in enumerate(scenarios, start=1):
+    for i, scenario in enumerate(scenarios):
         t0 = time.perf_counter()
         log = log_dir / f"{scenario.name}.mcap" if log_dir else None
         variant = reduced if reduced in get(scenario.machine).variants else None
         outcome = run(scenario, log=log, mjcf=mjcf_for(scenario, mjcf), reduced=variant)
         outcomes.append(outcome)
-        print(f"[{i}/{len(scenarios)}] {scenario.name:36s} {_status(outcome)}  ({time.perf_counter() - t0:.1f} s)",
+        if overlays and outcome.compared:
+            pictures[scenario.name] = pool.submit(draw_overlay, outcome, report_dir)
+        if last[scenario.machine] == i:
+            group = [o for o in outcomes if o.scenario.machine == scenario.machine]
+            drawings[scenario.machine] = pool.submit(draw_machine, scenario.machine, group, report_dir)
+        print(f"[{i + 1}/{len(scenarios)}] {scenario.name:36s} {_status(outcome)}  ({time.perf_counter() - t0:.1f} s)",
               flush=True)  # fmt: skip
     groups = by_machine(outcomes)
     analytic: list[tuple[Check, str]] = [
@@ -126,7 +164,8 @@ def _run_suite(
         own = mjcf if machine.check else None
         frontiers.append(measure(machine, scenario, FRONTIER_REPEAT, own, reduced=variant))
     print(f"writing {report_dir / 'report.md'} and its plots ...", flush=True)
-    write_report(report_dir, outcomes, analytic, wall, overlays, frontiers)
+    drawn = {name: future.result() for name, future in drawings.items()}
+    write_report(report_dir, outcomes, analytic, wall, drawn, {k: f.result() for k, f in pictures.items()}, frontiers)
     print()
     print(worst_per_scenario(outcomes))
     for c, _ in analytic:

@@ -29,8 +29,18 @@ def test_within_tolerance_exits_0_and_writes_the_report(tmp_path, capsys):
     text = (report / "report.md").read_text()
     assert "| tiny_ok | base_heave |" in text and "**NO**" not in text
     assert (report / "logs" / "tiny_ok.mcap").stat().st_size > 0
-    assert (report / "plots" / "tiny_ok.png").stat().st_size > 0
+    assert not (report / "plots" / "tiny_ok.png").exists() and "Overlay not drawn (`validate --overlays`" in text
     assert "truck_eigenvalues" in text  # the analytical check runs with any truck scenario
+    assert (report / "plots" / "truck_peaks_vs_speed.png").stat().st_size > 0  # paper figures: always drawn
+
+
+def test_overlays_on_request_drawn_by_the_plot_workers(tmp_path, capsys):
+    report = tmp_path / "drawn"
+    argv = ["validate", "--scenario", str(write(tmp_path, "ok", 0.01)), "--report", str(report), "--overlays"]
+    assert main(argv) == 0
+    assert (report / "plots" / "tiny_ok.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert "![tiny_ok](plots/tiny_ok.png)" in (report / "report.md").read_text()
+    assert not list(report.glob("**/*.part"))  # every file whole, moved into place
 
 
 def test_out_of_tolerance_exits_1_naming_signal_time_and_size(tmp_path, capsys):
