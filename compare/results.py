@@ -87,6 +87,7 @@ class Outcome:
                     "cpu_time_s": timing.cpu.median,
                     "inner_loop_s": timing.inner.median,
                     "first_call_s": timing.first_s,
+                    "first_call_log_s": timing.sink_s,  # writing the log it streamed into, not in first_call_s
                     "repeats": timing.repeats,
                 }
         if self.compared:

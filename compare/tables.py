@@ -37,10 +37,12 @@ def print_outcome(outcome: Outcome) -> None:
             spread = f" [{sp['speedup_min']:.1f}-{sp['speedup_max']:.1f}]" if "speedup_min" in sp else ""
             print(f"  speed ratio (fullbody / reduced, whole calls, paired repeats): {sp['speedup']:.1f}x{spread}")
         elif "repeats" in sp:
+            log = sp["first_call_log_s"]
             print(
                 f"  {name:9s} call {1e3 * sp['wall_time_s']:.3g} ms [{1e3 * sp['wall_min_s']:.3g}-"
                 f"{1e3 * sp['wall_max_s']:.3g}] median of {sp['repeats']} warm (CPU {1e3 * sp['cpu_time_s']:.3g} ms, "
-                f"inner loop {1e3 * sp['inner_loop_s']:.3g} ms, first call {1e3 * sp['first_call_s']:.3g} ms), "
+                f"inner loop {1e3 * sp['inner_loop_s']:.3g} ms, first call {1e3 * sp['first_call_s']:.3g} ms"
+                f"{f' + {1e3 * log:.3g} ms writing the log' if log else ''}), "
                 f"{sp['real_time_factor']:.1f}x real time, {sp['steps']} steps, {sp['rhs_calls']} RHS calls"
             )
         else:
