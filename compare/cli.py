@@ -112,6 +112,8 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
                      help="draw one overlay plot per scenario (default: not drawn; --no-overlays, the default, "
                      "leaves them out)")  # fmt: skip
     val.add_argument("--frontier", action="store_true", help="add each machine's speed/accuracy frontier (bench)")
+    val.add_argument("--jobs", type=int, default=1, help="scenarios run at once, each in its own process (default 1: "
+                     "one at a time; more is faster on more cores but times each model beside the others)")  # fmt: skip
     if _variants():
         val.add_argument("--reduced", choices=_variants(), help="reduced model variant of the machines that have it "
                          "(default: each machine's own)")  # fmt: skip
@@ -192,6 +194,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
         logs=not args.no_logs,
         reduced=getattr(args, "reduced", None),
         overlays=args.overlays,
+        jobs=args.jobs,
         frontier=args.frontier,
     )
 

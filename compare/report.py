@@ -55,11 +55,13 @@ def write_report(
     drawn: Mapping[str, Drawn] | None = None,
     overlays: Mapping[str, Path] | None = None,
     frontiers: Sequence[Frontier] = (),
+    jobs: int = 1,
 ) -> Path:
     """``out/report.md`` with the summary, speed and check tables, paper figures, comfort sections and one section
     per scenario, with its overlay plot where ``overlays`` (scenario name -> PNG) has one.
 
     ``drawn`` (machine -> :class:`Drawn`) holds what was drawn already; a machine missing from it is drawn here.
+    ``jobs``: how many scenarios ran at once (said beside the speed table when more than one).
     """
     plots = out / "plots"
     groups = by_machine(outcomes)
@@ -81,7 +83,7 @@ def write_report(
     if analytic:
         lines += ["## Analytical checks", "", summary_table([c for c, _ in analytic]), ""]
         lines += [f"{note}\n" for _, note in analytic]
-    lines += _speed(outcomes, frontiers, out, plots)
+    lines += _speed(outcomes, frontiers, out, plots, jobs)
     figures = [f for name in groups for f in drawn[name].figures]
     if figures:
         lines += ["## The paper's figures, both models", ""]
@@ -98,7 +100,9 @@ def write_report(
     return path
 
 
-def _speed(outcomes: Sequence[Outcome], frontiers: Sequence[Frontier], out: Path, plots: Path) -> list[str]:
+def _speed(
+    outcomes: Sequence[Outcome], frontiers: Sequence[Frontier], out: Path, plots: Path, jobs: int = 1
+) -> list[str]:
     """The speed section (every run's timing) and, when measured, each machine's frontier picture and table."""
     lines = [
         "## Speed (measured in the same run)",
@@ -107,7 +111,12 @@ def _speed(outcomes: Sequence[Outcome], frontiers: Sequence[Frontier], out: Path
         '"first call" column: compiles, model build, caches), then timed in interleaved repeats (reduced, full, '
         "reduced, ...); median [min-max] in ms, the model's own inner-loop figure beside it. RTF: simulated "
         "seconds per wall second of the whole call. The ratio is taken repeat by repeat. The machine may be "
-        f"shared: {host()}.",
+        f"shared: {host()}."
+        + (
+            f" {jobs} scenarios ran at once (`--jobs {jobs}`): every timing shared the cores with the others'."
+            if jobs > 1
+            else ""
+        ),  # fmt: skip
         "",
         speed_table(outcomes),
         "",

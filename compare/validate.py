@@ -9,7 +9,7 @@ from __future__ import annotations
 import signal
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
 from pathlib import Path
 
@@ -73,12 +73,16 @@ def validate(
     reduced: str | None = None,
     overlays: bool = False,
     frontier: bool = False,
+    jobs: int = 1,
 ) -> int:
     """Run the suite, write ``report_dir/report.md`` with plots and MCAP logs; 0 if everything passed.
 
     ``reduced`` names the reduced variant of the machines that have it (None: each machine's default);
     ``overlays`` adds one overlay plot per scenario (the paper's figures are always drawn);
-    ``frontier`` adds each machine's speed/accuracy frontier (``bondbench bench`` on its bench scenario)."""
+    ``frontier`` adds each machine's speed/accuracy frontier (``bondbench bench`` on its bench scenario);
+    ``jobs`` scenarios run at once in as many processes (1: one after the other, the timings undisturbed)."""
+    if jobs < 1:
+        raise BondbenchError(f"--jobs must be >= 1, got {jobs}")
     scenarios = select(machine_names, names, quick)
     if not scenarios:
         raise BondbenchError("no scenario matches the given --machine/--scenario")
@@ -92,7 +96,7 @@ def validate(
     except OSError as err:
         raise ReportError(f"{report_dir}: cannot create the report directory ({err.strerror})") from None
     with ReportLock(report_dir):
-        return _run_suite(scenarios, report_dir, log_dir if logs else None, mjcf, reduced, overlays, frontier)
+        return _run_suite(scenarios, report_dir, log_dir if logs else None, mjcf, reduced, overlays, frontier, jobs)
 
 
 def _run_suite(
@@ -103,14 +107,41 @@ def _run_suite(
     reduced: str | None,
     overlays: bool,
     frontier: bool,
+    jobs: int,
 ) -> int:
     """Run ``scenarios`` (plots drawn beside them in worker processes), write the report, print the summary; 0 if
     every check passed."""
     pool = ProcessPoolExecutor(max_workers=PLOT_WORKERS, initializer=_quiet_worker)
     try:
-        return _run_and_report(scenarios, report_dir, log_dir, mjcf, reduced, overlays, frontier, pool)
+        return _run_and_report(scenarios, report_dir, log_dir, mjcf, reduced, overlays, frontier, pool, jobs)
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+
+
+def run_one(scenario: Scenario, log_dir: Path | None, mjcf: Path | None, reduced: str | None) -> tuple[Outcome, float]:
+    """One scenario of the suite (here or in a runner process) and its wall time (s)."""
+    t0 = time.perf_counter()
+    log = log_dir / f"{scenario.name}.mcap" if log_dir else None
+    variant = reduced if reduced in get(scenario.machine).variants else None
+    outcome = run(scenario, log=log, mjcf=mjcf_for(scenario, mjcf), reduced=variant)
+    return outcome, time.perf_counter() - t0
+
+
+def _runs(
+    scenarios: Sequence[Scenario], log_dir: Path | None, mjcf: Path | None, reduced: str | None, jobs: int
+) -> Iterator[tuple[Outcome, float]]:
+    """Each scenario's outcome and wall time, in order: one after the other here (``jobs`` 1), or ``jobs`` at once in
+    runner processes (each scenario's two models still timed in one process, interleaved)."""
+    if jobs == 1:
+        yield from (run_one(s, log_dir, mjcf, reduced) for s in scenarios)
+        return
+    with ProcessPoolExecutor(max_workers=jobs, initializer=_quiet_worker) as runners:
+        futures = [runners.submit(run_one, s, log_dir, mjcf, reduced) for s in scenarios]
+        try:
+            yield from (f.result() for f in futures)
+        finally:
+            for f in futures:
+                f.cancel()
 
 
 def _quiet_worker() -> None:
@@ -127,6 +158,7 @@ def _run_and_report(
     overlays: bool,
     frontier: bool,
     pool: ProcessPoolExecutor,
+    jobs: int,
 ) -> int:
     outcomes: list[Outcome] = []
     pictures: dict[str, Future[Path]] = {}
@@ -135,19 +167,15 @@ def _run_and_report(
     started = time.perf_counter()
     # no suite-wide warm-up: the harness runs each scenario's models once untimed before timing them (a
     # machine's first scenario does not compile what a later one needs, e.g. the loader's bump kernels)
-    for i, scenario in enumerate(scenarios):
-        t0 = time.perf_counter()
-        log = log_dir / f"{scenario.name}.mcap" if log_dir else None
-        variant = reduced if reduced in get(scenario.machine).variants else None
-        outcome = run(scenario, log=log, mjcf=mjcf_for(scenario, mjcf), reduced=variant)
+    for i, (scenario, (outcome, seconds)) in enumerate(zip(scenarios, _runs(scenarios, log_dir, mjcf, reduced, jobs),
+                                                           strict=True)):  # fmt: skip
         outcomes.append(outcome)
         if overlays and outcome.compared:
             pictures[scenario.name] = pool.submit(draw_overlay, outcome, report_dir)
         if last[scenario.machine] == i:
             group = [o for o in outcomes if o.scenario.machine == scenario.machine]
             drawings[scenario.machine] = pool.submit(draw_machine, scenario.machine, group, report_dir)
-        print(f"[{i + 1}/{len(scenarios)}] {scenario.name:36s} {_status(outcome)}  ({time.perf_counter() - t0:.1f} s)",
-              flush=True)  # fmt: skip
+        print(f"[{i + 1}/{len(scenarios)}] {scenario.name:36s} {_status(outcome)}  ({seconds:.1f} s)", flush=True)
     groups = by_machine(outcomes)
     analytic: list[tuple[Check, str]] = [
         item for name in machines() if name in groups for item in get(name).analytic([o.scenario for o in groups[name]])
@@ -165,7 +193,8 @@ def _run_and_report(
         frontiers.append(measure(machine, scenario, FRONTIER_REPEAT, own, reduced=variant))
     print(f"writing {report_dir / 'report.md'} and its plots ...", flush=True)
     drawn = {name: future.result() for name, future in drawings.items()}
-    write_report(report_dir, outcomes, analytic, wall, drawn, {k: f.result() for k, f in pictures.items()}, frontiers)
+    overlay_files = {name: future.result() for name, future in pictures.items()}
+    write_report(report_dir, outcomes, analytic, wall, drawn, overlay_files, frontiers, jobs)
     print()
     print(worst_per_scenario(outcomes))
     for c, _ in analytic:

@@ -52,3 +52,17 @@ def test_out_of_tolerance_exits_1_naming_signal_time_and_size(tmp_path, capsys):
     assert float(match.group(2)) > 0 and 0 < float(match.group(3)) <= 1.2
     assert "susp_defl_rl" not in err  # the other signal passed
     assert "| tiny_bad | base_heave |" in (report / "report.md").read_text()
+
+
+def test_jobs_run_scenarios_at_once_with_the_same_results(tmp_path, capsys):
+    files = [str(write(tmp_path, name, 0.01)) for name in ("one", "two")]
+    texts = {}
+    for jobs in ("1", "2"):
+        report = tmp_path / f"jobs{jobs}"
+        argv = ["validate", "--scenario", files[0], "--scenario", files[1], "--report", str(report), "--jobs", jobs]
+        assert main(argv) == 0
+        text = (report / "report.md").read_text()
+        texts[jobs] = text[text.index("## Every check") :]  # every NRMSE, worst miss and time: no timing in it
+        assert (report / "logs" / "tiny_two.mcap").stat().st_size > 0
+    assert texts["1"] == texts["2"] and "| tiny_two | base_heave |" in texts["2"]
+    assert "2 scenarios ran at once (`--jobs 2`)" in (tmp_path / "jobs2" / "report.md").read_text()
