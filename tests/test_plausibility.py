@@ -55,10 +55,12 @@ def nan_truck(monkeypatch):
     """The truck's adapter with a reduced model whose pitch turns NaN half-way (a diverged run)."""
     truck = get("truck")
 
-    def simulate(scenario, model, mjcf=None, setting=None):
+    def simulate(scenario, model, mjcf=None, setting=None, sink=None):
         res, counts = truck.simulate(scenario, model, mjcf, setting)
         if model == "reduced":
             res.signals["base_pitch"] = np.where(res.t > scenario.duration / 2, np.nan, res.signals["base_pitch"])
+        if sink is not None:
+            sink(res)  # the whole result at once, as a reduced model streams
         return res, counts
 
     monkeypatch.setattr(harness, "get", lambda name: replace(truck, simulate=simulate))
@@ -68,6 +70,14 @@ def test_validate_without_logs_refuses_a_nan_run(nan_truck, tmp_path, capsys):
     code = main(["validate", "--scenario", "truck_rig_60kmh_paper", "--no-logs", "--report", str(tmp_path / "r")])
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and "signal 'base_pitch' is nan at t = 1.502 s" in err
+
+
+def test_a_nan_run_with_a_log_is_the_same_error_and_leaves_no_log(nan_truck, tmp_path, capsys):
+    out = tmp_path / "nan.mcap"
+    code = main(["run", "truck", "--scenario", "truck_rig_60kmh_paper", "--model", "reduced", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and "signal 'base_pitch' is nan at t = 1.502 s" in err
+    assert not out.exists() and not (tmp_path / "nan.mcap.part").exists()  # no sample was written before it
 
 
 def test_an_implausible_outcome_fails_even_with_its_checks_passed():
