@@ -9,7 +9,7 @@ import argparse
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from bondbench.mjcf.errors import BondbenchError
 from bondbench.mjcf.names import Inputs, Signal
@@ -19,6 +19,9 @@ from .comfort import ComfortSpec
 from .plausibility import Plausibility
 from .results import Check, Outcome
 from .scenarios import Scenario, TableReader
+
+if TYPE_CHECKING:
+    from .drive_spec import DriveSpec
 
 Counts = dict[str, int]
 Figure = tuple[str, Path]  # (caption, PNG path)
@@ -57,10 +60,11 @@ class Machine:
 
     ``parse_options(reader, table, after)`` turns the machine's keys of a ``[[scenario]]`` table into its typed
     options object (``option_keys`` lists the keys it accepts); ``simulate(scenario, model, mjcf, setting,
-    sink=None)`` runs one model (``"reduced"`` or ``"fullbody"``) and returns its result and size figures,
+    sink=None, poses=True)`` runs one model (``"reduced"`` or ``"fullbody"``) and returns its result and size figures,
     handing ``sink(part)`` the result's consecutive parts as the model computes them (a full model: at most
     ``mjcf.timing.STREAM_SECONDS`` of samples each, as it goes; a reduced one: the whole result once; their
-    join is the returned result; timed calls pass none); ``inputs`` is
+    join is the returned result; timed calls pass none) and, unless ``poses`` is False, the bodies' poses for the
+    3D view; ``inputs`` is
     the vectorised input function both models receive. ``mjcf`` is a user's MJCF file replacing the built-in
     one (only for machines with a ``check``: the contract every such file must pass). ``variants`` names the
     reduced model's variants (a fidelity ladder, ``--reduced NAME``; empty: one reduced model), the first being
@@ -75,7 +79,7 @@ class Machine:
     parse_options: Callable[[TableReader, dict, int], Any]
     default_sample_rate: float  # Hz: divides the full model's timestep(s)
     inputs: Callable[[Scenario, Path | None], Inputs]
-    simulate: Callable[..., tuple[SimResult, Counts]]  # (scenario, model, mjcf, setting, sink=None)
+    simulate: Callable[..., tuple[SimResult, Counts]]  # (scenario, model, mjcf, setting, sink=None, poses=True)
     model_file: Callable[[Path | None], Path]  # the machine's MJCF (bodies drawn in the 3D view)
     mjcf_files: Callable[[Path | None], list[Path]]  # every file the models read (hashed into the log)
     bench: Bench
@@ -97,6 +101,10 @@ class Machine:
     scenario_files: tuple[Path, ...] = field(default_factory=tuple)  # built-in scenario TOML files
     comfort: ComfortSpec | None = None  # ride-comfort measuring points (ISO 2631-1), checks and table labels
     variants: tuple[str, ...] = ()  # the reduced model's variants, the default first (empty: one reduced model)
+    # raw_full(scenario, mjcf): the full model's MuJoCo steps on the scenario without its driver, prepared (a
+    # fullbody.bare.BareRun; calling it steps and returns their wall time): bench's "driver overhead" yardstick
+    raw_full: Callable[[Scenario, Path | None], Callable[[], float]] | None = None
+    drive: Callable[[], DriveSpec] | None = None  # what `bondbench drive` steers (None: it cannot be driven)
 
     @property
     def default_variant(self) -> str | None:

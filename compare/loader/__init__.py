@@ -6,7 +6,7 @@ from bondbench.mjcf.loader.names import INPUTS, SIGNALS
 from bondbench.reduced.loader import VARIANTS
 
 from ..machine import Bench, Machine, Setting
-from . import options, runs
+from . import keys, options, runs
 from .check import check_file
 from .costs import report_notes
 from .figures import figures
@@ -26,6 +26,7 @@ MACHINE = Machine(
     model_file=runs.model_file,
     world=runs.world,
     mjcf_files=runs.mjcf_files,
+    raw_full=runs.raw_full,
     # converged reference: the MJCF's own integrator at 0.25 ms, a tenth of its step (checked against 0.5 ms)
     bench=Bench(
         scenario="loader_work_cycle",
@@ -43,4 +44,5 @@ MACHINE = Machine(
     scenario_files=(HERE / "scenarios.toml",),
     variants=tuple(VARIANTS),
     report_notes=report_notes,
+    drive=keys.spec,
 )

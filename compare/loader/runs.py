@@ -9,7 +9,9 @@ from pathlib import Path
 
 import mujoco
 
+from bondbench.fullbody.bare import BareRun
 from bondbench.fullbody.loader import FullLoader
+from bondbench.fullbody.loader.stepper import FullLoaderStepper
 from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import ModelFileError
 from bondbench.mjcf.files import XmlIndex, compile_file
@@ -17,6 +19,7 @@ from bondbench.mjcf.names import WHEELS, Inputs
 from bondbench.mjcf.results import SimResult, Sink
 from bondbench.mjcf.terrain import Bump
 from bondbench.reduced.loader import VARIANTS, ReducedLoader
+from bondbench.reduced.loader.stepper import ReducedLoaderStepper
 
 from ..machine import Counts, Setting
 from ..scenarios import Scenario
@@ -66,12 +69,17 @@ def inputs(scenario: Scenario, mjcf: Path | None = None) -> Inputs:
 
 
 def simulate(
-    scenario: Scenario, model: str, mjcf: Path | None = None, setting: Setting | None = None, sink: Sink | None = None
+    scenario: Scenario,
+    model: str,
+    mjcf: Path | None = None,
+    setting: Setting | None = None,
+    sink: Sink | None = None,
+    poses: bool = True,
 ) -> tuple[SimResult, Counts]:
     """One loader model on ``scenario`` (on the user's MJCF ``mjcf`` if given); ``setting`` may change the full
     model's timestep (its integrator is the MJCF's: the loader needs the discrete one) and picks the reduced
     variant (``setting.reduced``, a name of VARIANTS; None: the default); ``sink`` takes the result's parts as
-    the model computes them."""
+    the model computes them; ``poses`` False: a result without poses (nothing to draw; timed runs)."""
     if mjcf is not None:
         require_contract(Path(mjcf))
     bump_set = bumps(scenario, mjcf)
@@ -79,8 +87,36 @@ def simulate(
         loader = reduced_loader(mjcf, bump_set, setting.reduced if setting else None)
     else:
         loader = full_loader(mjcf, bump_set, setting.timestep if setting else None)
-    result = loader.simulate(inputs(scenario), scenario.duration, sample_rate=scenario.sample_rate, sink=sink)
+    result = loader.simulate(
+        inputs(scenario), scenario.duration, sample_rate=scenario.sample_rate, sink=sink, poses=poses
+    )
     return result, loader.counts()
+
+
+def raw_full(scenario: Scenario, mjcf: Path | None = None) -> BareRun:
+    """The full model's MuJoCo steps on ``scenario`` without its driver (``bondbench bench``'s yardstick)."""
+    if mjcf is not None:
+        require_contract(Path(mjcf))
+    return full_loader(mjcf, bumps(scenario, mjcf)).bare_run(inputs(scenario), scenario.duration)
+
+
+def stepper(
+    scenario: Scenario,
+    model: str,
+    mjcf: Path | None = None,
+    setting: Setting | None = None,
+    period: float | None = None,
+) -> ReducedLoaderStepper | FullLoaderStepper:
+    """One loader model on ``scenario``'s ground (its bumps) stepped ``period`` s at a time (None: the MJCF's
+    control period, its timestep: the full model sets its controls every step), from the scenario's start; the
+    levers are the caller's (``step(action)``, names of INPUTS). ``setting`` as in :func:`simulate`."""
+    if mjcf is not None:
+        require_contract(Path(mjcf))
+    bump_set = bumps(scenario, mjcf)
+    if model == "reduced":
+        period = period or float(full_loader(mjcf, bump_set).model.opt.timestep)
+        return ReducedLoaderStepper(reduced_loader(mjcf, bump_set, setting.reduced if setting else None), period)
+    return FullLoaderStepper(full_loader(mjcf, bump_set, setting.timestep if setting else None), period)
 
 
 def model_file(mjcf: Path | None = None) -> Path:

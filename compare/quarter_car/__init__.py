@@ -5,7 +5,7 @@ from pathlib import Path
 from bondbench.mjcf.quarter_car.names import INPUTS, SIGNALS
 
 from ..machine import Bench, Machine, Setting
-from . import options, runs
+from . import keys, options, runs
 from .analytic import analytic
 
 HERE = Path(__file__).resolve().parent
@@ -23,6 +23,7 @@ MACHINE = Machine(
     model_file=runs.model_file,
     world=runs.world,
     mjcf_files=runs.mjcf_files,
+    raw_full=runs.raw_full,
     bench=Bench(
         scenario="quarter_car_bump_80kmh",
         reduced_steps=(2.5e-4, 1e-3),  # s, beside its own 0.5 ms
@@ -37,4 +38,5 @@ MACHINE = Machine(
     sweep_scene=runs.sweep_scene,
     batch_reduced=runs.batch_reduced,
     rollout_full=runs.rollout_full,
+    drive=keys.spec,
 )

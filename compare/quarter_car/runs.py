@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from bondbench.fullbody import rollout
+from bondbench.fullbody.bare import BareRun
 from bondbench.fullbody.quarter_car import FullQuarterCar
 from bondbench.fullbody.quarter_car.stepper import FullQuarterCarStepper
 from bondbench.mjcf import model_path
@@ -52,10 +53,16 @@ def inputs(scenario: Scenario, mjcf: Path | None = None) -> Inputs:
 
 
 def simulate(
-    scenario: Scenario, model: str, mjcf: Path | None = None, setting: Setting | None = None, sink: Sink | None = None
+    scenario: Scenario,
+    model: str,
+    mjcf: Path | None = None,
+    setting: Setting | None = None,
+    sink: Sink | None = None,
+    poses: bool = True,
 ) -> tuple[SimResult, Counts]:
     """One quarter-car model on ``scenario``; ``setting`` overrides the full model's integrator and timestep;
-    ``sink`` takes the result's parts as the model computes them.
+    ``sink`` takes the result's parts as the model computes them; ``poses`` False: a result without poses
+    (nothing to draw; timed runs).
 
     ``mjcf`` is only ever an edited copy of the built-in scene (a sweep's variant): the command line offers
     ``--mjcf`` only for machines with a contract check.
@@ -63,7 +70,7 @@ def simulate(
     sim = reduced_model(mjcf) if model == "reduced" else full_model(setting, mjcf)
     step = {"dt": setting.reduced_step} if model == "reduced" and setting and setting.reduced_step else {}
     result = sim.simulate(inputs(scenario, mjcf), scenario.duration, sample_rate=scenario.sample_rate, sink=sink,
-                          **step)  # fmt: skip
+                          poses=poses, **step)  # fmt: skip
     return result, sim.counts()
 
 
@@ -94,6 +101,11 @@ def _control_period(actuator: Actuator | None, mjcf: Path | None) -> float:
         raise BondbenchError(f"{model_path('quarter_car', 'scene.xml') if mjcf is None else mjcf}: no actuator, "
                              "so no control period: give the step period")  # fmt: skip
     return actuator.period
+
+
+def raw_full(scenario: Scenario, mjcf: Path | None = None) -> BareRun:
+    """The full model's MuJoCo steps on ``scenario`` without its driver (``bondbench bench``'s yardstick)."""
+    return full_model(None, mjcf).bare_run(inputs(scenario, mjcf), scenario.duration, scenario.sample_rate)
 
 
 def sweep_scene(scenario: Scenario) -> Path:

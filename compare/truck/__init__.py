@@ -5,7 +5,7 @@ from pathlib import Path
 from bondbench.mjcf.truck.names import INPUTS, SIGNALS
 
 from ..machine import Bench, Machine, Setting
-from . import options, runs
+from . import keys, options, runs
 from .analytic import analytic, report_notes
 from .comfort import SPEC as COMFORT
 
@@ -34,6 +34,7 @@ MACHINE = Machine(
     world=runs.world,
     sweep_scene=runs.sweep_scene,
     mjcf_files=runs.mjcf_files,
+    raw_full=runs.raw_full,
     bench=Bench(
         scenario="truck_rig_60kmh_paper",
         reduced_steps=(2.5e-4,),  # s, beside its own 0.5 ms (1 ms is beyond RK4's stability limit: refused)
@@ -65,4 +66,5 @@ MACHINE = Machine(
     foxglove_layout=HERE / "foxglove_layout.json",
     scenario_files=(HERE / "scenarios.toml",),
     comfort=COMFORT,
+    drive=keys.spec,
 )

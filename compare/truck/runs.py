@@ -9,6 +9,7 @@ from pathlib import Path
 
 import mujoco
 
+from bondbench.fullbody.bare import BareRun
 from bondbench.fullbody.truck import FullTruck
 from bondbench.fullbody.truck.model import SCENES
 from bondbench.mjcf import model_path
@@ -80,10 +81,16 @@ def inputs(scenario: Scenario, mjcf: Path | None = None) -> Inputs:
 
 
 def simulate(
-    scenario: Scenario, model: str, mjcf: Path | None = None, setting: Setting | None = None, sink: Sink | None = None
+    scenario: Scenario,
+    model: str,
+    mjcf: Path | None = None,
+    setting: Setting | None = None,
+    sink: Sink | None = None,
+    poses: bool = True,
 ) -> tuple[SimResult, Counts]:
     """One truck model on ``scenario`` (on a sweep's edited scene ``mjcf`` if given); ``setting`` overrides the
-    full model's integrator and timestep; ``sink`` takes the result's parts as the model computes them."""
+    full model's integrator and timestep; ``sink`` takes the result's parts as the model computes them;
+    ``poses`` False: a result without poses (nothing to draw; timed runs)."""
     o = scenario.options
     if model == "reduced":
         truck = reduced_truck(mjcf)
@@ -94,6 +101,7 @@ def simulate(
             control=o.control,
             sample_rate=scenario.sample_rate,
             sink=sink,
+            poses=poses,
             **step,
         )
         return result, truck.counts()
@@ -106,8 +114,17 @@ def simulate(
         sample_rate=scenario.sample_rate,
         bump=bump,
         sink=sink,
+        poses=poses,
     )
     return result, full.counts()
+
+
+def raw_full(scenario: Scenario, mjcf: Path | None = None) -> BareRun:
+    """The full model's MuJoCo steps on ``scenario`` without its driver (``bondbench bench``'s yardstick)."""
+    o = scenario.options
+    bump = {"height": o.bump_height, "length": o.bump_length, "speed": o.speed} if o.rig == "drive" else None
+    return full_truck(o.rig, None, mjcf).bare_run(inputs(scenario, mjcf), scenario.duration, o.control,
+                                                  scenario.sample_rate, bump)  # fmt: skip
 
 
 def model_file(mjcf: Path | None = None) -> Path:

@@ -18,7 +18,8 @@ import mujoco
 import numpy as np
 
 from bondbench.fullbody import rollout
-from bondbench.fullbody.engine import apply_setting, compile_spec, integrator_name, load_spec, step
+from bondbench.fullbody.bare import BareRun
+from bondbench.fullbody.engine import SplitStep, apply_setting, check, compile_spec, integrator_name, load_spec
 from bondbench.fullbody.statics import static_equilibrium
 from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import BondbenchError, ModelFileError
@@ -153,7 +154,8 @@ class FullQuarterCar:
         cont = np.block([[np.zeros((n, n)), np.eye(n)], [stiff, damp]])
         return np.sort_complex(np.linalg.eigvals(cont))
 
-    def simulate(self, inputs, duration: float, sample_rate: float = 1000.0, sink: Sink | None = None) -> SimResult:
+    def simulate(self, inputs, duration: float, sample_rate: float = 1000.0, sink: Sink | None = None,
+                 poses: bool = True) -> SimResult:  # fmt: skip
         """Run from static equilibrium; signals sampled at ``t = k / sample_rate``, k = 0..N.
 
         Parameters
@@ -161,7 +163,8 @@ class FullQuarterCar:
         inputs: ``inputs(t)`` gives ``road`` (m) and ``road_rate`` (m/s), vectorised over ``t`` (s);
         duration (s); sample_rate (Hz): its period must be a whole number of timesteps; sink: called with
         consecutive parts of the result as the run goes (``mjcf.timing.stream_parts``; their stats the run's,
-        with the wall time so far), the result being their join.
+        with the wall time so far), the result being their join; poses: False leaves ``SimResult.poses``
+        empty (they are for the 3D view).
 
         Returns
         -------
@@ -195,31 +198,59 @@ class FullQuarterCar:
         parts: list[SimResult] = []
         ends = {stop - 1: start for start, stop in stream_parts(n_out + 1, sample_rate)} if sink else {}
         spent = 0.0
+        road_q, road_d, mj_step, split = lay.road_qpos, lay.road_dof, mujoco.mj_step, SplitStep(model)
+        ten_length, ten_velocity, warnings, count = (
+            data.ten_length,
+            data.ten_velocity,
+            data.warning.number,
+            np.count_nonzero,
+        )
+        nt = model.ntendon
         start = time.perf_counter()
         for n in range(n_steps + 1):
-            qpos[lay.road_qpos] = q_road[n]
-            qvel[lay.road_dof] = v_road[n]
-            if n % every == 0:
+            qpos[road_q] = q_road[n]
+            qvel[road_d] = v_road[n]
+            if n < n_steps:
+                qfrc[road_d] = f_road[n]
+            if n % every:
+                mj_step(model, data)  # MuJoCo's warnings are counted: checked at the next sample
+                continue
+            # a sample: the step's own forward gives its tendons (no second forward at the same state)
+            if n < n_steps:
+                split.begin(data)
+            else:
                 mujoco.mj_forward(model, data)
-                r = n // every
-                time_rec[r] = data.time
-                rec[r, 0], rec[r, 1] = qpos[i_body], qpos[i_wheel]
-                rec[r, 2:] = np.concatenate([data.ten_length, data.ten_velocity])
-                if r in ends:
-                    paused = time.perf_counter()
-                    first = ends[r]
-                    parts.append(self._result(rec[first : r + 1], time_rec[first : r + 1], paused - start - spent,
-                                              n_steps, duration, sample_rate, first))  # fmt: skip
-                    sink(parts[-1])
-                    spent += time.perf_counter() - paused
-            if n == n_steps:
-                break
-            qfrc[lay.road_dof] = f_road[n]
-            step(model, data, 1, name)
+            r = n // every
+            time_rec[r] = data.time
+            row = rec[r]
+            row[0], row[1] = qpos[i_body], qpos[i_wheel]
+            row[2 : 2 + nt], row[2 + nt :] = ten_length, ten_velocity
+            if r in ends:
+                paused = time.perf_counter()
+                first = ends[r]
+                parts.append(self._result(rec[first : r + 1], time_rec[first : r + 1], paused - start - spent,
+                                          n_steps, duration, sample_rate, first, poses))  # fmt: skip
+                sink(parts[-1])
+                spent += time.perf_counter() - paused
+            if n < n_steps:
+                split.finish(data)
+            if count(warnings):  # every warning since the previous sample
+                check(model, data, name)
         wall = time.perf_counter() - start - spent
         if sink is not None:
             return SimResult.joined(parts, self._stats(wall, n_steps))
-        return self._result(rec, time_rec, wall, n_steps, duration, sample_rate)
+        return self._result(rec, time_rec, wall, n_steps, duration, sample_rate, poses=poses)
+
+    def bare_run(self, inputs, duration: float, sample_rate: float = 1000.0) -> BareRun:
+        """The MuJoCo steps of :meth:`simulate`'s run (same arguments) from its start state, bare: the plate where
+        it starts and held (the rig has no contacts, so a step costs what it costs in the run)."""
+        dt = float(self.model.opt.timestep)
+        n_steps = round(duration * sample_rate) * steps_per(1.0 / sample_rate, dt, "sample period 1/sample_rate")
+        road = evaluate_inputs(inputs, np.zeros(1), INPUTS, "full quarter_car")
+        data = mujoco.MjData(self.model)
+        data.qpos[:] = self.qpos_eq
+        data.qpos[self.layout.road_qpos], data.qvel[self.layout.road_dof] = road["road"][0], road["road_rate"][0]
+        return BareRun.of(self.model, data, n_steps)
 
     def _stats(self, wall: float, n_steps: int) -> RunStats:
         model = self.model
@@ -232,16 +263,16 @@ class FullQuarterCar:
         )
 
     def _result(self, rec: np.ndarray, time_rec: np.ndarray, wall: float, n_steps: int, duration: float,
-                sample_rate: float, first: int = 0) -> SimResult:  # fmt: skip
-        """The signals of recorded samples ``first, first + 1, ...``: rows [body qpos, wheel qpos, tendon
-        lengths, tendon velocities]."""
+                sample_rate: float, first: int = 0, poses: bool = True) -> SimResult:  # fmt: skip
+        """The signals (and the poses if ``poses``) of recorded samples ``first, first + 1, ...``: rows [body
+        qpos, wheel qpos, tendon lengths, tendon velocities]."""
         name = self.origin.name
         stats = self._stats(wall, n_steps)
         sig = {"t": np.arange(first, first + len(rec)) / sample_rate, **self.signals_of(rec)}
         if not np.allclose(time_rec, sig["t"], rtol=0.0, atol=1e-9 * max(duration, 1.0)):
             raise BondbenchError(f"{name}: sample times drifted from k/sample_rate")  # a timestep bookkeeping bug
         signals = {n: sig[n] for n in names_of(SIGNALS)}
-        return SimResult("fullbody", sig["t"], signals, stats, self._poses(sig))
+        return SimResult("fullbody", sig["t"], signals, stats, self._poses(sig) if poses else {})
 
     def signals_of(self, rec: np.ndarray, active: float = 0.0) -> dict[str, np.ndarray]:
         """Every signal of ``SIGNALS`` but time from recorded rows [body qpos, wheel qpos, tendon lengths,
