@@ -184,6 +184,7 @@ class Recorder:
             poses = {b: np.array([s.poses[b] for s in posed]) for b in posed[0].poses}
             self.log.write_scene(self.model, SimResult(self.model_name, np.array([s.t for s in posed]), {}, stats,
                                                        poses), world=self.world)  # fmt: skip
+        self.log.flush()  # the slice is in the OS's hands: a killed session keeps it
 
 
 @dataclass

@@ -26,10 +26,13 @@ from .mcaplog import (
     SCENE_TOPIC,
     TF_TOPIC,
     WORLD_FRAME,
+    encode_sample,
     inputs_schema,
     scene_entities,
+    schema_fields,
     signals_schema,
     signals_topic,
+    type_name,
 )
 
 HOST = "127.0.0.1"  # the live view is served on this machine only
@@ -44,6 +47,12 @@ def _channel(context: foxglove.Context, topic: str, schema: dict) -> foxglove.Ch
     data = json.dumps(schema).encode()
     return foxglove.Channel(topic, schema=foxglove.Schema(name=schema["title"], encoding="jsonschema", data=data),
                             message_encoding="json", context=context)  # fmt: skip
+
+
+def _sample_channel(context: foxglove.Context, topic: str, name: str, text: str) -> tuple[foxglove.Channel, list[str]]:
+    """A channel of CDR samples with the log's ros2msg schema ``text``, and its fields."""
+    schema = foxglove.Schema(name=name, encoding="ros2msg", data=text.encode())
+    return foxglove.Channel(topic, schema=schema, message_encoding="cdr", context=context), schema_fields(text) or []
 
 
 class _Listener(ServerListener):
@@ -86,8 +95,12 @@ class LiveView:
                 ) from None
             raise LiveError(f"live view: cannot serve on {HOST}:{port} ({err})") from None
         self.port = self.server.port
-        self._signals = _channel(self.context, signals_topic(model_name), signals_schema(machine, signals))
-        self._inputs = _channel(self.context, INPUTS_TOPIC, inputs_schema(machine, inputs))
+        self._signals, self._signal_fields = _sample_channel(
+            self.context, signals_topic(model_name), type_name(machine, "Signals"), signals_schema(machine, signals)
+        )
+        self._inputs, self._input_fields = _sample_channel(
+            self.context, INPUTS_TOPIC, type_name(machine, "Inputs"), inputs_schema(machine, inputs)
+        )
         self._tf = _channel(self.context, TF_TOPIC, messages.FRAME_TRANSFORMS_SCHEMA)
         self._scene = _channel(self.context, SCENE_TOPIC, messages.SCENE_UPDATE_SCHEMA)
         self._metrics = _channel(self.context, METRICS_TOPIC, METRICS_SCHEMA)
@@ -103,9 +116,9 @@ class LiveView:
         """One sample at simulated time ``t`` (s): the signals and the held commands."""
         t_ns = round(t * 1e9)
         if self._signals.has_sinks():  # a client subscribed: encode for it
-            self._signals.log(json.dumps({"t": t, **signals}).encode(), log_time=t_ns)
+            self._signals.log(encode_sample(self._signal_fields, {**signals, "t": t}), log_time=t_ns)
         if self._inputs.has_sinks():
-            self._inputs.log(json.dumps({"t": t, **commands}).encode(), log_time=t_ns)
+            self._inputs.log(encode_sample(self._input_fields, {**commands, "t": t}), log_time=t_ns)
         self.server.broadcast_time(t_ns)
 
     def publish_poses(self, t: float, poses: Mapping[str, Sequence[float]]) -> None:

@@ -112,6 +112,15 @@ def decode_samples(fields: Sequence[str], payloads: Sequence[bytes]) -> dict[str
     return {name: records[name].astype(float) for name in fields}
 
 
+def encode_sample(fields: Sequence[str], values: Mapping[str, float]) -> bytes:
+    """One CDR sample of :func:`cdr_dtype` (``values`` by field name), e.g. for the live view's single samples."""
+    record = np.zeros(1, dtype=cdr_dtype(fields))
+    record["_cdr"] = np.void(CDR_HEADER)
+    for name in fields:
+        record[name] = values[name]
+    return record.tobytes()
+
+
 def signals_schema(machine: str, signals: Sequence[Signal]) -> str:
     """ros2msg text of one signal sample of ``machine`` (``signals`` in order, ``t`` among them), units in comments."""
     title = f"One sample of the {machine} signals (the same for the reduced and full-body model)"

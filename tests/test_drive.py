@@ -9,6 +9,7 @@ import os
 import re
 import signal
 import socket
+import struct
 import subprocess
 import sys
 import time
@@ -22,6 +23,7 @@ from bondbench.compare import drive
 from bondbench.compare.cli import main
 from bondbench.compare.drive_input import DriveInputError, Script
 from bondbench.compare.inspect import read_log
+from bondbench.compare.mcaplog import schema_fields
 from bondbench.compare.registry import get
 
 MACHINE = "loader"
@@ -109,12 +111,11 @@ def test_scripted_session_log_matches_an_unpaced_replay(machine, model, period, 
     latency = metrics["latency"]
     assert latency["n"] == ticks and latency["period"] == pytest.approx(period)
     assert 0 < latency["median"] <= latency["p99"] <= latency["max"] and 0 <= latency["overruns"] <= ticks
-    signals, inputs = log.signals(model), log.rows["/inputs"]
+    signals, inputs = log.signals(model), log.table("/inputs")
     rate = get(machine).default_sample_rate
     np.testing.assert_allclose(signals["t"], np.arange(round(1.2 * rate) + 1) / rate, atol=1e-12)
     name, value = next(iter(commands.items()))
-    held = np.array([row[name] for row in inputs])
-    t_in = np.array([row["t"] for row in inputs])
+    held, t_in = inputs[name], inputs["t"]
     assert (held[t_in < 0.4 - 1e-9] == 0).all() and (held[t_in > 0.4] == value).all()
     assert log.channels["/tf"].count >= 1.2 * 50 and log.channels["/scene"].count >= 1
 
@@ -150,11 +151,13 @@ def test_live_view_serves_signals_and_tf(tmp_path):
         assert url, proc.stderr.read()
         got: dict[str, list[dict]] = {}
         with connect(url, subprotocols=[SUBPROTOCOL], open_timeout=10) as ws:
-            channels = {}
+            channels, fields = {}, {}
             while not channels:
                 message = json.loads(ws.recv(timeout=10))
                 if message["op"] == "advertise":
                     channels = {c["id"]: c["topic"] for c in message["channels"]}
+                    fields = {c["topic"]: schema_fields(c["schema"]) for c in message["channels"]
+                              if c["encoding"] == "cdr"}  # fmt: skip
             subscribe = [{"id": i, "channelId": i} for i in channels]
             ws.send(json.dumps({"op": "subscribe", "subscriptions": subscribe}))
             deadline = time.monotonic() + 1.0
@@ -162,7 +165,13 @@ def test_live_view_serves_signals_and_tf(tmp_path):
                 data = ws.recv(timeout=5)
                 if isinstance(data, bytes) and data[0] == 1:  # message data: opcode, subscription, log time
                     sub = int.from_bytes(data[1:5], "little")
-                    got.setdefault(channels[sub], []).append(json.loads(data[13:]))
+                    topic, payload = channels[sub], data[13:]
+                    if topic in fields:  # CDR samples, as in the log
+                        assert payload[:4] == b"\x00\x01\x00\x00" and len(payload) == 4 + 8 * len(fields[topic])
+                        values = struct.unpack_from(f"<{len(fields[topic])}d", payload, 4)
+                        got.setdefault(topic, []).append(dict(zip(fields[topic], values, strict=True)))
+                    else:
+                        got.setdefault(topic, []).append(json.loads(payload))
         assert set(channels.values()) >= {"/reduced/signals", "/inputs", "/tf", "/scene"}
         samples = got["/reduced/signals"]
         assert len(samples) > 10 and set(get(MACHINE).signal_names) <= set(samples[-1])
@@ -310,7 +319,7 @@ def test_killed_session_leaves_a_readable_part(tmp_path):
         proc.kill()
     assert not out.exists()
     log = read_log(out.with_name(out.name + ".part"))
-    assert log.truncated and log.status.startswith("unknown")
+    assert log.truncated and log.status.startswith("truncated")
     t = log.signals("reduced")["t"]
     assert t[-1] >= 1.0 and (np.diff(t) > 0).all()  # at least the first one-second slice, in order
 
@@ -340,6 +349,6 @@ def test_keyboard_session_in_a_terminal(tmp_path):
     assert "keys:" in rest and "end the session" in rest
     log = read_log(out)
     assert log.status == "complete"
-    last = log.rows["/inputs"][-1]
+    last = {name: values[-1] for name, values in log.table("/inputs").items()}
     assert last["speed"] == pytest.approx(2 * _control("speed").step)
     assert last["steer"] == pytest.approx(_control("steer").step) and last["lift_lever"] == 0
