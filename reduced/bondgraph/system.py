@@ -460,15 +460,21 @@ class System:
 
     # --- simulation --------------------------------------------------------------------------------
     def sample_inputs(self, inputs: Inputs | None, t: np.ndarray, driven: tuple[str, ...] = ()) -> np.ndarray:
-        """Input values at times ``t`` (one row each) from a vectorised function returning name -> array."""
+        """Input values at times ``t`` (one row each) from a vectorised function returning name -> array, or the
+        rows themselves (an array of shape (len(t), len(inputs)), in the order of ``inputs``; copied)."""
         values = inputs(t) if inputs is not None else {}
-        u = np.zeros((len(t), len(self.inputs)))
-        for j, name in enumerate(self.inputs):
-            if name in driven:
-                continue
-            if name not in values:
-                raise BondbenchError(f"{self.name}: input '{name}' is not given (given: {sorted(values)})")
-            u[:, j] = values[name]  # broadcasts a scalar or a (len(t),) array
+        if isinstance(values, np.ndarray):
+            u = np.array(values, float)
+            if u.shape != (len(t), len(self.inputs)):
+                raise BondbenchError(f"{self.name}: input rows of shape {u.shape}, need {(len(t), len(self.inputs))}")
+        else:
+            u = np.zeros((len(t), len(self.inputs)))
+            for j, name in enumerate(self.inputs):
+                if name in driven:
+                    continue
+                if name not in values:
+                    raise BondbenchError(f"{self.name}: input '{name}' is not given (given: {sorted(values)})")
+                u[:, j] = values[name]  # broadcasts a scalar or a (len(t),) array
         bad = ~np.isfinite(u)
         if bad.any():
             row, col = np.argwhere(bad)[0]

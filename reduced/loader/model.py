@@ -232,7 +232,16 @@ class ReducedLoader:
     def _signals(self, t: np.ndarray, x: np.ndarray, y: np.ndarray, grid: dict, pick, poses: bool = True):
         """Every signal of SIGNALS and the poses (``poses`` False: none, {}) at the samples ``t`` (s) from the states
         ``x`` and outputs ``y`` (a row each) and the stage-grid kinematics in ``grid``, ``pick`` taking the samples'
-        stages of an array."""
+        stages of an array: :meth:`_grid_signals`, then :meth:`_state_signals`."""
+        sig, ground, height, shift = self._grid_signals(t, grid, pick)
+        hubs = self._state_signals(sig, x, y, ground, height, shift, sig)
+        signals = {n: sig[n] for n in names_of(SIGNALS)}
+        return signals, (self._poses(x, sig, grid["track"], ground, pick, shift, hubs) if poses else {})
+
+    def _grid_signals(self, t: np.ndarray, grid: dict, pick) -> tuple[dict, dict, dict, tuple]:
+        """What the samples ``t`` (s) read of the stage grid alone (no state): the kinematic signals (t, path,
+        articulation, linkage, cylinder lengths), the terrain height under each wheel (m), the effective road's
+        height (m) and the centre of mass's shift (:meth:`_com_shift`), ``pick`` taking the samples' stages."""
         cmd, link, track = grid["cmd"], grid["link"], grid["track"]
         artic = pick(cmd.artic)
         shift = tuple(pick(v) for v in self._com_shift(grid, len(cmd.artic)))
@@ -246,16 +255,23 @@ class ReducedLoader:
             if self.bumps
             else dict.fromkeys(WHEELS, np.zeros(len(t)))
         )
+        return sig, ground, {w: pick(grid["height"][w]) for w in WHEELS}, shift
+
+    def _state_signals(self, kin: dict, x: np.ndarray, y: np.ndarray, ground: dict, height: dict, shift: tuple,
+                       out: dict) -> dict:  # fmt: skip
+        """The signals of the states ``x`` and outputs ``y`` (a row each) into ``out``: tyre deflections and loads,
+        the rear frame's heave, roll and pitch and the axle's roll, with ``kin``, ``ground``, ``height`` and
+        ``shift`` of :meth:`_grid_signals` at the same samples. Returns the wheel centres' heights from equilibrium
+        (m)."""
         for w in WHEELS:
             # README: settled hub height above the terrain under the hub minus the current one; the hub rides
             # the effective road less the spring's extra compression
             defl = self._out[f"tyre_{w}.defl"]
-            sig[f"tyre_defl_{w}"] = y[:, defl] - self.y_eq[defl] + ground[w] - pick(grid["height"][w])
-            sig[f"tyre_load_{w}"] = y[:, self._out[f"tyre_{w}.force"]].copy()
-        hubs = {w: ground[w] - sig[f"tyre_defl_{w}"] for w in WHEELS}  # hub heights from equilibrium (m)
-        sig.update(self._chassis_signals(x, artic, shift, hubs))
-        signals = {n: sig[n] for n in names_of(SIGNALS)}
-        return signals, (self._poses(x, sig, track, ground, pick, shift, hubs) if poses else {})
+            out[f"tyre_defl_{w}"] = y[:, defl] - self.y_eq[defl] + ground[w] - height[w]
+            out[f"tyre_load_{w}"] = y[:, self._out[f"tyre_{w}.force"]].copy()
+        hubs = {w: ground[w] - out[f"tyre_defl_{w}"] for w in WHEELS}  # hub heights from equilibrium (m)
+        out.update(self._chassis_signals(x, kin["artic"], shift, hubs))
+        return hubs
 
     def _grid_inputs(self, cmd: Kinematics, link: np.ndarray, track, speed: np.ndarray, rate: dict, h: float,
                      grid: dict) -> dict[str, np.ndarray]:  # fmt: skip

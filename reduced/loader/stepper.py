@@ -28,13 +28,14 @@ import math
 import numpy as np
 
 from bondbench.mjcf.errors import BondbenchError
-from bondbench.mjcf.loader.names import INPUTS
-from bondbench.mjcf.names import WHEELS
+from bondbench.mjcf.loader.names import INPUTS, SIGNALS
+from bondbench.mjcf.names import WHEELS, names_of
 from bondbench.mjcf.timing import steps_per
 
 from .model import ReducedLoader
 from .operator import Start
 
+SIGNAL_NAMES = names_of(SIGNALS)
 MAX_BLOCK = 64  # periods a stretch covers at most while the levers stay
 BACK = 2  # stages of the last stretch the next one starts from (central differences of rates: two)
 AHEAD = 4  # stages past the period's end, the lever held (the extended variant's passes on bumps move its one-sided
@@ -56,15 +57,14 @@ class ReducedLoaderStepper:
         self.dt = loader.step_for(self.period)
         self.steps = steps_per(self.period, self.dt, "reduced loader: step period")
         self._h = 0.5 * self.dt
-        self._pending: dict[str, np.ndarray] = {}
-        home = dict(zip(loader.system.inputs, loader.u_home, strict=True))
-        self._home = {k: np.full(1, v) for k, v in home.items()}
+        self._pending = np.empty((0, len(loader.system.inputs)))
+        self._home = dict(zip(loader.system.inputs, (np.full(1, v) for v in loader.u_home), strict=True))
         self.core = loader.system.stepper(loader.x_eq, self.dt, None, self._stage_values)
         self._rest_sample: tuple[dict, dict] | None = None
         self.reset()
 
-    def _stage_values(self, t: np.ndarray) -> dict[str, np.ndarray]:
-        """The bond graph's inputs the core asks for: the period's stages (its step), else the home row (its
+    def _stage_values(self, t: np.ndarray) -> np.ndarray | dict[str, np.ndarray]:
+        """The bond graph's inputs the core asks for: the period's stage rows (its step), else the home row (its
         stability check at reset)."""
         return self._pending if len(t) > 1 else self._home
 
@@ -76,12 +76,13 @@ class ReducedLoaderStepper:
         self._grid: dict | None = None  # the last stretch's pipeline values
         self._u: dict[str, np.ndarray] | None = None  # ... and its levers
         self._first = 0  # global stage index of the last stretch's first sample
-        self._values: dict[str, np.ndarray] | None = None  # the stretch's stage inputs
+        self._values: np.ndarray | None = None  # the stretch's stage inputs, a row a stage (system.inputs order)
+        self._kin: tuple | None = None  # the stretch's grid signals as lists, and those read as arrays (_grid_read)
         self._covered = 0  # global stage index of the last period end the stretch covers
         self._block = 1  # periods of the stretch
         self._changed = True  # a lever changed since the stretch was made
         self._ended: tuple[dict, int] | None = None  # the stage inputs the last period ended on: stretch, index
-        self._present: tuple[int, dict] | None = None  # the present stage in the stretch, its stage inputs
+        self._present: tuple[int, np.ndarray] | None = None  # the present stage in the stretch, its stage inputs
         self._now: tuple[dict, dict | None] | None = None
 
     @property
@@ -111,12 +112,11 @@ class ReducedLoaderStepper:
         if fresh:
             self._stretch(begin)
         row = begin - self._first
-        pending = {k: v[row : row + two_n + 1] for k, v in self._values.items()}
+        pending = self._values[row : row + two_n + 1]
         if fresh and self._ended is not None:  # its first stage ended the last period too, before this stretch
             ended, at = self._ended
-            pending = {k: v.copy() for k, v in pending.items()}
-            for k, v in pending.items():
-                v[0] += v[0] - ended[k][at]
+            pending = pending.copy()
+            pending[0] += pending[0] - ended[at]
         self._ended = (self._values, row + two_n)
         self._pending = pending
         self.core.step(None, self.steps)
@@ -145,7 +145,11 @@ class ReducedLoaderStepper:
                 grid["start"] = self._start(j)
                 if not grid["start"]["held"]:
                     u["unload"][:] = 1.0  # a released payload stays released
-        self._values = self.loader._stage_inputs(u, self._h, grid)
+        values = self.loader._stage_inputs(u, self._h, grid)
+        rows = np.empty((size, len(self.loader.system.inputs)))
+        for j, name in enumerate(self.loader.system.inputs):
+            rows[:, j] = values[name]
+        self._values, self._kin = rows, None
         self._grid, self._u, self._first, self._covered = grid, u, first, covered
 
     def _start(self, j: int) -> dict:
@@ -178,22 +182,43 @@ class ReducedLoaderStepper:
         return start
 
     def _read(self, poses: bool) -> tuple[dict, dict | None]:
-        """Signals (and the poses if ``poses``) at the present time, each computed once per period."""
+        """Signals (and the poses if ``poses``) at the present time, each computed once per period: the grid's
+        signals once per stretch (:meth:`_grid_read`), the states' for the present stage."""
         if self._now is None or (poses and self._now[1] is None):
             if self._grid is None:  # at rest at t = 0: the batch run's first sample
                 self._now = self._rest()
                 return self._now
             system, (at, values) = self.loader.system, self._present
             x = self.core.state
-            u = np.array([values[name][at] for name in system.inputs])
-            y = system.output_values(x, u)
-            sig, pose = self.loader._signals(np.array([self.time]), x[None], y[None], self._grid,
-                                             lambda a: a[at : at + 1], poses)  # fmt: skip
-            self._now = (
-                {k: float(v[0]) for k, v in sig.items()},
-                {k: v[0] for k, v in pose.items()} if poses else None,
-            )
+            y = system.output_values(x, values[at])
+            if poses:
+                sig, pose = self.loader._signals(np.array([self.time]), x[None], y[None], self._grid,
+                                                 lambda a: a[at : at + 1])  # fmt: skip
+                self._now = ({k: float(v[0]) for k, v in sig.items()}, {k: v[0] for k, v in pose.items()})
+            else:
+                lists, kin, ground, height, shift = self._grid_read()
+                one = slice(at, at + 1)
+                out: dict[str, np.ndarray] = {}
+                self.loader._state_signals({k: v[one] for k, v in kin.items()}, x[None], y[None],
+                                           {w: v[one] for w, v in ground.items()},
+                                           {w: v[one] for w, v in height.items()}, tuple(v[one] for v in shift),
+                                           out)  # fmt: skip
+                sig = {k: v[at] for k, v in lists.items()}
+                sig.update({k: float(v[0]) for k, v in out.items()})
+                sig["t"] = self.time
+                self._now = ({n: sig[n] for n in SIGNAL_NAMES}, None)
         return self._now
+
+    def _grid_read(self) -> tuple:
+        """The stretch's grid signals at every stage (:meth:`~.model.ReducedLoader._grid_signals`): as lists, and
+        what the state signals read of them (articulation, terrain and road heights, the centre of mass's shift)
+        as arrays."""
+        if self._kin is None:
+            size = len(self._values)
+            sig, ground, height, shift = self.loader._grid_signals(np.zeros(size), self._grid, lambda a: a)
+            lists = {k: v.tolist() for k, v in sig.items() if k != "t"}
+            self._kin = (lists, {"artic": sig["artic"]}, ground, height, shift)
+        return self._kin
 
     def _rest(self) -> tuple[dict, dict]:
         """The first sample (t = 0) as the batch run gives it, every lever 0."""
