@@ -276,6 +276,7 @@ class System:
         self.inputs = eq.inputs
         self.outputs = eq.outputs
         self._fastest: dict[tuple[bytes, bytes], float] = {}  # fastest pole (1/s) by linearisation point
+        self._no_controller: tuple | None = None  # what the compiled loop takes for "no controller" (advance)
         self._sizes: dict[str, int] | None = None
         source = _TEMPLATE.format(name=graph.name, rhs=eq.rhs, out=eq.out, bonds=eq.bonds)
         self.source = source
@@ -460,21 +461,15 @@ class System:
 
     # --- simulation --------------------------------------------------------------------------------
     def sample_inputs(self, inputs: Inputs | None, t: np.ndarray, driven: tuple[str, ...] = ()) -> np.ndarray:
-        """Input values at times ``t`` (one row each) from a vectorised function returning name -> array, or the
-        rows themselves (an array of shape (len(t), len(inputs)), in the order of ``inputs``; copied)."""
+        """Input values at times ``t`` (one row each) from a vectorised function returning name -> array."""
         values = inputs(t) if inputs is not None else {}
-        if isinstance(values, np.ndarray):
-            u = np.array(values, float)
-            if u.shape != (len(t), len(self.inputs)):
-                raise BondbenchError(f"{self.name}: input rows of shape {u.shape}, need {(len(t), len(self.inputs))}")
-        else:
-            u = np.zeros((len(t), len(self.inputs)))
-            for j, name in enumerate(self.inputs):
-                if name in driven:
-                    continue
-                if name not in values:
-                    raise BondbenchError(f"{self.name}: input '{name}' is not given (given: {sorted(values)})")
-                u[:, j] = values[name]  # broadcasts a scalar or a (len(t),) array
+        u = np.zeros((len(t), len(self.inputs)))
+        for j, name in enumerate(self.inputs):
+            if name in driven:
+                continue
+            if name not in values:
+                raise BondbenchError(f"{self.name}: input '{name}' is not given (given: {sorted(values)})")
+            u[:, j] = values[name]  # broadcasts a scalar or a (len(t),) array
         bad = ~np.isfinite(u)
         if bad.any():
             row, col = np.argwhere(bad)[0]
@@ -540,6 +535,29 @@ class System:
             )
         t = np.arange(n_samples + 1) / sample_rate
         return Trajectory(t, xs, ys, us, wall, nsteps, 4 * nsteps, dt, self.state_names, self.outputs, self.inputs)
+
+    def advance(self, x: np.ndarray, rows: np.ndarray, dt: float, nsteps: int, sample_every: int,
+                t0: float = 0.0) -> tuple[np.ndarray, np.ndarray, SimulationError | None]:  # fmt: skip
+        """``nsteps`` RK4 steps of ``dt`` s from the state ``x`` (advanced in place) on the stage input ``rows``
+        (2 nsteps + 1 of them, in the order of ``inputs``): :meth:`simulate`'s compiled loop, no controller. Returns
+        the states and outputs every ``sample_every`` steps from the start (nsteps / sample_every + 1 rows) and,
+        if a state became non-finite, the SimulationError naming it and its time (``t0`` s at the start) with
+        ``error.samples`` the rows that came before it (the rest are not filled)."""
+        n = nsteps // sample_every + 1
+        xs, ys = np.empty((n, len(self.states))), np.empty((n, len(self.outputs)))
+        bad = np.empty(len(self.states))
+        if self._no_controller is None:
+            self._no_controller = self._controller_arrays(None, dt)[1:]
+        meas, drive, mats, ref = self._no_controller
+        status = self._module.run(x, rows, dt, nsteps, sample_every, 0, *mats, meas, ref, drive, xs, ys,
+                                  np.empty((n, len(self.inputs))), bad)  # fmt: skip
+        if status < 0:
+            return xs, ys, None
+        j = int(np.flatnonzero(~np.isfinite(bad))[0])
+        error = SimulationError(f"{self.name}: state '{self.state_names[j]}' became {bad[j]} at "
+                                f"t = {t0 + status * dt:.6g} s (dt = {dt:g} s)")  # fmt: skip
+        error.samples = (status - 1) // sample_every + 1
+        return xs, ys, error
 
     def _run_arguments(
         self,

@@ -2,8 +2,12 @@
 
 Each :meth:`ReducedLoaderStepper.step` takes its stage inputs from the model's own stage-input pipeline
 (:meth:`~.model.ReducedLoader._stage_inputs`: the operator law, the drives, the linkage, the path, the road,
-the loads) on a stretch of the RK4 stage grid and advances the compiled bond graph over the period with the
-system's step kernel (:meth:`~bondbench.reduced.bondgraph.System.stepper`). Lever ``k`` acts on the stages of
+the loads) on a stretch of the RK4 stage grid and advances the compiled bond graph over the stretch's periods at
+once with the batch run's own loop (:meth:`~bondbench.reduced.bondgraph.System.advance`), keeping the state and
+outputs at each period's end: a period taken reads them, and a lever change starts again from the present one
+(what lies beyond is dropped). The signals of a period are the batch path's formulas
+(:meth:`~.model.ReducedLoader._grid_signals` and :meth:`~.model.ReducedLoader._state_signals`) on every period of
+the stretch at once, when first asked for. Lever ``k`` acts on the stages of
 period ``k``, ``(kP, (k+1)P]``, the first stage of the run on lever 0. A stretch starts two stages before a
 period (the recursions of the operator, drives, path, speed lag and road search continue from the last stretch's
 values there, :class:`.operator.Start`) and runs AHEAD stages past the last period it covers with the levers
@@ -57,32 +61,24 @@ class ReducedLoaderStepper:
         self.dt = loader.step_for(self.period)
         self.steps = steps_per(self.period, self.dt, "reduced loader: step period")
         self._h = 0.5 * self.dt
-        self._pending = np.empty((0, len(loader.system.inputs)))
-        self._home = dict(zip(loader.system.inputs, (np.full(1, v) for v in loader.u_home), strict=True))
-        self.core = loader.system.stepper(loader.x_eq, self.dt, None, self._stage_values)
+        loader.system.check_timestep(self.dt, loader.x_eq, loader.u_home)
         self._rest_sample: tuple[dict, dict] | None = None
         self.reset()
 
-    def _stage_values(self, t: np.ndarray) -> np.ndarray | dict[str, np.ndarray]:
-        """The bond graph's inputs the core asks for: the period's stage rows (its step), else the home row (its
-        stability check at reset)."""
-        return self._pending if len(t) > 1 else self._home
-
     def reset(self) -> None:
         """Back to static equilibrium at t = 0, every lever 0, the payload held."""
-        self.core.reset()
+        self._x = self.loader.x_eq.copy()  # the state at the present time
         self._k = 0  # periods taken
         self._levers = dict.fromkeys(INPUTS, 0.0)
         self._grid: dict | None = None  # the last stretch's pipeline values
         self._u: dict[str, np.ndarray] | None = None  # ... and its levers
         self._first = 0  # global stage index of the last stretch's first sample
         self._values: np.ndarray | None = None  # the stretch's stage inputs, a row a stage (system.inputs order)
-        self._kin: tuple | None = None  # the stretch's grid signals as lists, and those read as arrays (_grid_read)
         self._covered = 0  # global stage index of the last period end the stretch covers
         self._block = 1  # periods of the stretch
         self._changed = True  # a lever changed since the stretch was made
-        self._ended: tuple[dict, int] | None = None  # the stage inputs the last period ended on: stretch, index
-        self._present: tuple[int, np.ndarray] | None = None  # the present stage in the stretch, its stage inputs
+        self._span: tuple | None = None  # the stretch's run: its first period, states, outputs, error (or None)
+        self._read_span: tuple | None = None  # the signals of every period of the span, once asked for
         self._now: tuple[dict, dict | None] | None = None
 
     @property
@@ -104,25 +100,34 @@ class ReducedLoaderStepper:
             self._period()
 
     def _period(self) -> None:
-        """One period: its stage inputs (from the stretch that covers it, a new one after a lever change), then the
-        bond graph over it."""
-        two_n = 2 * self.steps
-        begin = two_n * self._k  # global stage index of the period's start
-        fresh = self._changed or self._values is None or begin + two_n > self._covered
-        if fresh:
-            self._stretch(begin)
-        row = begin - self._first
-        pending = self._values[row : row + two_n + 1]
-        if fresh and self._ended is not None:  # its first stage ended the last period too, before this stretch
-            ended, at = self._ended
-            pending = pending.copy()
-            pending[0] += pending[0] - ended[at]
-        self._ended = (self._values, row + two_n)
-        self._pending = pending
-        self.core.step(None, self.steps)
-        self._present = (begin + two_n - self._first, self._values)
+        """One period: from the stretch's run that covers it (a new stretch and run after a lever change or past
+        its end)."""
+        begin = 2 * self.steps * self._k  # global stage index of the period's start
+        if self._changed or self._values is None or begin + 2 * self.steps > self._covered:
+            self._run(begin)
+        first_k, xs, _, error = self._span
+        i = self._k - first_k + 1  # the period's end in the run
+        if error is not None and i >= error.samples:
+            raise error
+        self._x = xs[i]
         self._k += 1
         self._now = None
+
+    def _run(self, begin: int) -> None:
+        """A new stretch from the period starting at stage ``begin`` (a global index) and the run of the bond graph
+        over its periods from the present state. The stretch's first stage ended the last period too, before it:
+        it adds what the last stretch's value there missed (the class docstring)."""
+        ended = self._values[begin - self._first].copy() if self._values is not None else None
+        self._stretch(begin)
+        two_n = 2 * self.steps
+        row = begin - self._first
+        rows = self._values[row : row + self._block * two_n + 1]
+        if ended is not None:
+            rows = rows.copy()
+            rows[0] += rows[0] - ended
+        xs, ys, error = self.loader.system.advance(self._x.copy(), rows, self.dt, self._block * self.steps,
+                                                   self.steps, self.time)  # fmt: skip
+        self._span, self._read_span = (self._k, xs, ys, error), None
 
     def _stretch(self, begin: int) -> None:
         """The stage inputs from two stages before ``begin`` (a global stage index) for as many periods as the
@@ -149,7 +154,7 @@ class ReducedLoaderStepper:
         rows = np.empty((size, len(self.loader.system.inputs)))
         for j, name in enumerate(self.loader.system.inputs):
             rows[:, j] = values[name]
-        self._values, self._kin = rows, None
+        self._values = rows
         self._grid, self._u, self._first, self._covered = grid, u, first, covered
 
     def _start(self, j: int) -> dict:
@@ -182,43 +187,37 @@ class ReducedLoaderStepper:
         return start
 
     def _read(self, poses: bool) -> tuple[dict, dict | None]:
-        """Signals (and the poses if ``poses``) at the present time, each computed once per period: the grid's
-        signals once per stretch (:meth:`_grid_read`), the states' for the present stage."""
+        """Signals (and the poses if ``poses``) at the present time: the span's signals, computed for all its
+        periods at once when first asked for (:meth:`_span_signals`), the poses for the present period alone."""
         if self._now is None or (poses and self._now[1] is None):
             if self._grid is None:  # at rest at t = 0: the batch run's first sample
                 self._now = self._rest()
                 return self._now
-            system, (at, values) = self.loader.system, self._present
-            x = self.core.state
-            y = system.output_values(x, values[at])
-            if poses:
-                sig, pose = self.loader._signals(np.array([self.time]), x[None], y[None], self._grid,
-                                                 lambda a: a[at : at + 1])  # fmt: skip
-                self._now = ({k: float(v[0]) for k, v in sig.items()}, {k: v[0] for k, v in pose.items()})
+            first_k, xs, ys, _ = self._span
+            i = self._k - first_k  # the present period's end in the run
+            at = 2 * self.steps * self._k - self._first  # ... and in the stretch
+            if poses or i == 0:  # (i 0: the run ended in its first period, the present is its start)
+                sig, pose = self.loader._signals(np.array([self.time]), xs[i : i + 1], ys[i : i + 1], self._grid,
+                                                 lambda a: a[at : at + 1], poses)  # fmt: skip
+                self._now = ({k: float(v[0]) for k, v in sig.items()},
+                             {k: v[0] for k, v in pose.items()} if poses else None)  # fmt: skip
             else:
-                lists, kin, ground, height, shift = self._grid_read()
-                one = slice(at, at + 1)
-                out: dict[str, np.ndarray] = {}
-                self.loader._state_signals({k: v[one] for k, v in kin.items()}, x[None], y[None],
-                                           {w: v[one] for w, v in ground.items()},
-                                           {w: v[one] for w, v in height.items()}, tuple(v[one] for v in shift),
-                                           out)  # fmt: skip
-                sig = {k: v[at] for k, v in lists.items()}
-                sig.update({k: float(v[0]) for k, v in out.items()})
-                sig["t"] = self.time
-                self._now = ({n: sig[n] for n in SIGNAL_NAMES}, None)
+                signals = self._span_signals()
+                self._now = ({n: (self.time if n == "t" else v[i - 1]) for n, v in signals.items()}, None)
         return self._now
 
-    def _grid_read(self) -> tuple:
-        """The stretch's grid signals at every stage (:meth:`~.model.ReducedLoader._grid_signals`): as lists, and
-        what the state signals read of them (articulation, terrain and road heights, the centre of mass's shift)
-        as arrays."""
-        if self._kin is None:
-            size = len(self._values)
-            sig, ground, height, shift = self.loader._grid_signals(np.zeros(size), self._grid, lambda a: a)
-            lists = {k: v.tolist() for k, v in sig.items() if k != "t"}
-            self._kin = (lists, {"artic": sig["artic"]}, ground, height, shift)
-        return self._kin
+    def _span_signals(self) -> dict[str, list[float]]:
+        """Every signal of SIGNALS at the ends of the span's periods (lists, the first period's end first; ``t`` is
+        the stepper's time): the batch path's formulas on all of them at once."""
+        if self._read_span is None:
+            first_k, xs, ys, error = self._span
+            n = len(xs) - 1 if error is None else error.samples - 1
+            start = 2 * self.steps * (first_k + 1) - self._first  # the first period's end in the stretch
+            ends = np.arange(n) * (2 * self.steps) + start
+            sig, ground, height, shift = self.loader._grid_signals(np.zeros(n), self._grid, lambda a: a[ends])
+            self.loader._state_signals(sig, xs[1 : n + 1], ys[1 : n + 1], ground, height, shift, sig)
+            self._read_span = {name: sig[name].tolist() for name in SIGNAL_NAMES}
+        return self._read_span
 
     def _rest(self) -> tuple[dict, dict]:
         """The first sample (t = 0) as the batch run gives it, every lever 0."""
