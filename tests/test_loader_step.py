@@ -15,7 +15,7 @@ import pytest
 
 from bondbench.compare.loader import runs
 from bondbench.compare.registry import builtin
-from bondbench.mjcf.errors import BondbenchError
+from bondbench.mjcf.errors import BondbenchError, SimulationError
 from bondbench.mjcf.loader.names import INPUTS
 from bondbench.reduced.loader import model as reduced_model
 from bondbench.reduced.loader.stepper import ReducedLoaderStepper
@@ -158,3 +158,79 @@ def test_reset_repeats_and_bad_levers_are_refused(model):
         stepper.step({"bucket": 1.0})
     with pytest.raises(BondbenchError, match="not finite"):
         stepper.step({"speed": float("nan")})
+
+
+def _random_levers(n: int, seed: int) -> list[dict[str, float] | None]:
+    """n periods of levers: a new random set on about a third of them, held (None) on the rest."""
+    rng = np.random.default_rng(seed)
+    out: list[dict[str, float] | None] = []
+    for k in range(n):
+        if rng.random() < 0.3:
+            out.append({"steer": rng.uniform(-0.4, 0.4), "speed": rng.uniform(-1.0, 2.0),
+                        "lift_lever": rng.uniform(-1, 1), "tilt_lever": rng.uniform(-1, 1),
+                        "unload": float(k > 0.8 * n)})  # fmt: skip
+        else:
+            out.append(None)
+    return out
+
+
+@pytest.mark.parametrize("variant", ["extended", "paper"])
+def test_reduced_stepper_reads_the_same_however_often_asked(variant):
+    """The signals of a stretch's periods, computed for all of them at once, are bit for bit those of one period
+    alone (the poses' path computes them so), and reading them, or not, changes nothing of the run."""
+    loader = runs.reduced_loader(None, runs.bumps(_held_bump(), None), variant)
+    levers = _random_levers(300, 7)
+    every, alone, sparse = (ReducedLoaderStepper(loader, 0.01) for _ in range(3))
+    for k, action in enumerate(levers):
+        for stepper in (every, alone, sparse):
+            stepper.step(action)
+        now = every.signals()
+        alone.poses()  # the present period's signals and poses from its own row
+        assert alone.signals() == now
+        if k % 37 == 0:
+            assert sparse.signals() == now
+    assert every.time == pytest.approx(3.0)
+    assert now["x"] != 0.0 and now["lift_cyl_len"] != every.loader.params.linkage.lift_length0
+
+
+def test_reduced_stepper_raises_a_non_finite_state_when_its_period_is_taken(monkeypatch):
+    """A stretch is integrated ahead of the periods taken: a state that becomes non-finite in a later period is
+    raised when that period is stepped, with its time, and the periods before it read as usual."""
+    loader = runs.reduced_loader(None, (), "paper")
+    stepper = ReducedLoaderStepper(loader, 0.01)  # one RK4 step a period
+    advance = loader.system.advance
+
+    def poisoned(x, rows, dt, nsteps, every, t0):
+        if nsteps >= 4:  # the stretch of periods 3..6 (held levers double it: 1, 2, 4): poison period 5's midpoint
+            rows = rows.copy()
+            rows[2 * 2 + 1, :] = np.nan
+        return advance(x, rows, dt, nsteps, every, t0)
+
+    monkeypatch.setattr(loader.system, "advance", poisoned)
+    stepper.step({"speed": 1.0}, 5)
+    assert stepper.time == pytest.approx(0.05)
+    assert np.isfinite(list(stepper.signals().values())).all()
+    with pytest.raises(SimulationError, match=r"became nan at t = 0\.06 s"):
+        stepper.step(None)
+    assert stepper.time == pytest.approx(0.05)
+
+
+def test_system_advance_is_the_batch_loop():
+    """System.advance from a state on given stage rows gives simulate's samples bit for bit."""
+    loader = runs.reduced_loader(None, (), "paper")
+    system, dt = loader.system, 0.01
+    home = dict(zip(system.inputs, loader.u_home, strict=True))
+    push = {f"road_rate_{w}": 0.05 for w in ("fl", "rr")}  # two wheels driven up: the state moves
+
+    def inputs(t):
+        return {name: np.full(len(t), push.get(name, value)) for name, value in home.items()}
+
+    batch = system.simulate(loader.x_eq, inputs, 0.2, dt, 50.0)
+    rows = system.sample_inputs(inputs, np.arange(41) * (0.5 * dt))
+    x = loader.x_eq.copy()
+    xs, ys, error = system.advance(x, rows, dt, 20, 2)
+    assert error is None
+    np.testing.assert_array_equal(xs, batch.x)
+    np.testing.assert_array_equal(ys, batch.y)
+    np.testing.assert_array_equal(x, batch.x[-1])
+    assert np.abs(batch.x[-1] - loader.x_eq).max() > 1e-6
