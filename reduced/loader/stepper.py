@@ -78,7 +78,7 @@ class ReducedLoaderStepper:
         self._block = 1  # periods of the stretch
         self._changed = True  # a lever changed since the stretch was made
         self._span: tuple | None = None  # the stretch's run: its first period, states, outputs, error (or None)
-        self._read_span: tuple | None = None  # the signals of every period of the span, once asked for
+        self._read_span: list | None = None  # the signals of every period of the span, once asked for
         self._now: tuple[dict, dict | None] | None = None
 
     @property
@@ -202,13 +202,14 @@ class ReducedLoaderStepper:
                 self._now = ({k: float(v[0]) for k, v in sig.items()},
                              {k: v[0] for k, v in pose.items()} if poses else None)  # fmt: skip
             else:
-                signals = self._span_signals()
-                self._now = ({n: (self.time if n == "t" else v[i - 1]) for n, v in signals.items()}, None)
+                now = dict(zip(SIGNAL_NAMES, self._span_signals()[i - 1], strict=True))
+                now["t"] = self.time
+                self._now = (now, None)
         return self._now
 
-    def _span_signals(self) -> dict[str, list[float]]:
-        """Every signal of SIGNALS at the ends of the span's periods (lists, the first period's end first; ``t`` is
-        the stepper's time): the batch path's formulas on all of them at once."""
+    def _span_signals(self) -> list[tuple[float, ...]]:
+        """Every signal of SIGNALS (in its order; ``t`` left to the caller) at the ends of the span's periods, a
+        tuple a period, the first period's end first: the batch path's formulas on all of them at once."""
         if self._read_span is None:
             first_k, xs, ys, error = self._span
             n = len(xs) - 1 if error is None else error.samples - 1
@@ -216,7 +217,7 @@ class ReducedLoaderStepper:
             ends = np.arange(n) * (2 * self.steps) + start
             sig, ground, height, shift = self.loader._grid_signals(np.zeros(n), self._grid, lambda a: a[ends])
             self.loader._state_signals(sig, xs[1 : n + 1], ys[1 : n + 1], ground, height, shift, sig)
-            self._read_span = {name: sig[name].tolist() for name in SIGNAL_NAMES}
+            self._read_span = list(zip(*(sig[name].tolist() for name in SIGNAL_NAMES), strict=True))
         return self._read_span
 
     def _rest(self) -> tuple[dict, dict]:
