@@ -7,8 +7,9 @@ once with the batch run's own loop (:meth:`~bondbench.reduced.bondgraph.System.a
 outputs at each period's end: a period taken reads them, and a lever change starts again from the present one
 (what lies beyond is dropped). The signals of a period are the batch path's formulas
 (:meth:`~.model.ReducedLoader._grid_signals` and :meth:`~.model.ReducedLoader._state_signals`) on every period of
-the stretch at once, when first asked for. Lever ``k`` acts on the stages of
-period ``k``, ``(kP, (k+1)P]``, the first stage of the run on lever 0. A stretch starts two stages before a
+the stretch at once, when first asked for: a held-lever step costs the pipeline's, the run's and the signals' calls
+once per stretch. Lever ``k`` acts on the stages of period ``k``, ``(kP, (k+1)P]``, the first stage of the run on
+lever 0. A stretch starts two stages before a
 period (the recursions of the operator, drives, path, speed lag and road search continue from the last stretch's
 values there, :class:`.operator.Start`) and runs AHEAD stages past the last period it covers with the levers
 held, so the central differences of the pipeline are interior at every stage a period integrates. A lever change
