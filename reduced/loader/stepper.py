@@ -2,9 +2,14 @@
 
 Each :meth:`ReducedLoaderStepper.step` takes its stage inputs from the model's own stage-input pipeline
 (:meth:`~.model.ReducedLoader._stage_inputs`: the operator law, the drives, the linkage, the path, the road,
-the loads) on a stretch of the RK4 stage grid and advances the compiled bond graph over the period with the
-system's step kernel (:meth:`~bondbench.reduced.bondgraph.System.stepper`). Lever ``k`` acts on the stages of
-period ``k``, ``(kP, (k+1)P]``, the first stage of the run on lever 0. A stretch starts two stages before a
+the loads) on a stretch of the RK4 stage grid and advances the compiled bond graph over the stretch's periods at
+once with the batch run's own loop (:meth:`~bondbench.reduced.bondgraph.System.advance`), keeping the state and
+outputs at each period's end: a period taken reads them, and a lever change starts again from the present one
+(what lies beyond is dropped). The signals of a period are the batch path's formulas
+(:meth:`~.model.ReducedLoader._grid_signals` and :meth:`~.model.ReducedLoader._state_signals`) on every period of
+the stretch at once, when first asked for: a held-lever step costs the pipeline's, the run's and the signals' calls
+once per stretch. Lever ``k`` acts on the stages of period ``k``, ``(kP, (k+1)P]``, the first stage of the run on
+lever 0. A stretch starts two stages before a
 period (the recursions of the operator, drives, path, speed lag and road search continue from the last stretch's
 values there, :class:`.operator.Start`) and runs AHEAD stages past the last period it covers with the levers
 held, so the central differences of the pipeline are interior at every stage a period integrates. A lever change
@@ -28,13 +33,14 @@ import math
 import numpy as np
 
 from bondbench.mjcf.errors import BondbenchError
-from bondbench.mjcf.loader.names import INPUTS
-from bondbench.mjcf.names import WHEELS
+from bondbench.mjcf.loader.names import INPUTS, SIGNALS
+from bondbench.mjcf.names import WHEELS, names_of
 from bondbench.mjcf.timing import steps_per
 
 from .model import ReducedLoader
 from .operator import Start
 
+SIGNAL_NAMES = names_of(SIGNALS)
 MAX_BLOCK = 64  # periods a stretch covers at most while the levers stay
 BACK = 2  # stages of the last stretch the next one starts from (central differences of rates: two)
 AHEAD = 4  # stages past the period's end, the lever held (the extended variant's passes on bumps move its one-sided
@@ -56,32 +62,24 @@ class ReducedLoaderStepper:
         self.dt = loader.step_for(self.period)
         self.steps = steps_per(self.period, self.dt, "reduced loader: step period")
         self._h = 0.5 * self.dt
-        self._pending: dict[str, np.ndarray] = {}
-        home = dict(zip(loader.system.inputs, loader.u_home, strict=True))
-        self._home = {k: np.full(1, v) for k, v in home.items()}
-        self.core = loader.system.stepper(loader.x_eq, self.dt, None, self._stage_values)
+        loader.system.check_timestep(self.dt, loader.x_eq, loader.u_home)
         self._rest_sample: tuple[dict, dict] | None = None
         self.reset()
 
-    def _stage_values(self, t: np.ndarray) -> dict[str, np.ndarray]:
-        """The bond graph's inputs the core asks for: the period's stages (its step), else the home row (its
-        stability check at reset)."""
-        return self._pending if len(t) > 1 else self._home
-
     def reset(self) -> None:
         """Back to static equilibrium at t = 0, every lever 0, the payload held."""
-        self.core.reset()
+        self._x = self.loader.x_eq.copy()  # the state at the present time
         self._k = 0  # periods taken
         self._levers = dict.fromkeys(INPUTS, 0.0)
         self._grid: dict | None = None  # the last stretch's pipeline values
         self._u: dict[str, np.ndarray] | None = None  # ... and its levers
         self._first = 0  # global stage index of the last stretch's first sample
-        self._values: dict[str, np.ndarray] | None = None  # the stretch's stage inputs
+        self._values: np.ndarray | None = None  # the stretch's stage inputs, a row a stage (system.inputs order)
         self._covered = 0  # global stage index of the last period end the stretch covers
         self._block = 1  # periods of the stretch
         self._changed = True  # a lever changed since the stretch was made
-        self._ended: tuple[dict, int] | None = None  # the stage inputs the last period ended on: stretch, index
-        self._present: tuple[int, dict] | None = None  # the present stage in the stretch, its stage inputs
+        self._span: tuple | None = None  # the stretch's run: its first period, states, outputs, error (or None)
+        self._read_span: list | None = None  # the signals of every period of the span, once asked for
         self._now: tuple[dict, dict | None] | None = None
 
     @property
@@ -103,26 +101,34 @@ class ReducedLoaderStepper:
             self._period()
 
     def _period(self) -> None:
-        """One period: its stage inputs (from the stretch that covers it, a new one after a lever change), then the
-        bond graph over it."""
-        two_n = 2 * self.steps
-        begin = two_n * self._k  # global stage index of the period's start
-        fresh = self._changed or self._values is None or begin + two_n > self._covered
-        if fresh:
-            self._stretch(begin)
-        row = begin - self._first
-        pending = {k: v[row : row + two_n + 1] for k, v in self._values.items()}
-        if fresh and self._ended is not None:  # its first stage ended the last period too, before this stretch
-            ended, at = self._ended
-            pending = {k: v.copy() for k, v in pending.items()}
-            for k, v in pending.items():
-                v[0] += v[0] - ended[k][at]
-        self._ended = (self._values, row + two_n)
-        self._pending = pending
-        self.core.step(None, self.steps)
-        self._present = (begin + two_n - self._first, self._values)
+        """One period: from the stretch's run that covers it (a new stretch and run after a lever change or past
+        its end)."""
+        begin = 2 * self.steps * self._k  # global stage index of the period's start
+        if self._changed or self._values is None or begin + 2 * self.steps > self._covered:
+            self._run(begin)
+        first_k, xs, _, error = self._span
+        i = self._k - first_k + 1  # the period's end in the run
+        if error is not None and i >= error.samples:
+            raise error
+        self._x = xs[i]
         self._k += 1
         self._now = None
+
+    def _run(self, begin: int) -> None:
+        """A new stretch from the period starting at stage ``begin`` (a global index) and the run of the bond graph
+        over its periods from the present state. The stretch's first stage ended the last period too, before it:
+        it adds what the last stretch's value there missed (the class docstring)."""
+        ended = self._values[begin - self._first].copy() if self._values is not None else None
+        self._stretch(begin)
+        two_n = 2 * self.steps
+        row = begin - self._first
+        rows = self._values[row : row + self._block * two_n + 1]
+        if ended is not None:
+            rows = rows.copy()
+            rows[0] += rows[0] - ended
+        xs, ys, error = self.loader.system.advance(self._x.copy(), rows, self.dt, self._block * self.steps,
+                                                   self.steps, self.time)  # fmt: skip
+        self._span, self._read_span = (self._k, xs, ys, error), None
 
     def _stretch(self, begin: int) -> None:
         """The stage inputs from two stages before ``begin`` (a global stage index) for as many periods as the
@@ -145,7 +151,11 @@ class ReducedLoaderStepper:
                 grid["start"] = self._start(j)
                 if not grid["start"]["held"]:
                     u["unload"][:] = 1.0  # a released payload stays released
-        self._values = self.loader._stage_inputs(u, self._h, grid)
+        values = self.loader._stage_inputs(u, self._h, grid)
+        rows = np.empty((size, len(self.loader.system.inputs)))
+        for j, name in enumerate(self.loader.system.inputs):
+            rows[:, j] = values[name]
+        self._values = rows
         self._grid, self._u, self._first, self._covered = grid, u, first, covered
 
     def _start(self, j: int) -> dict:
@@ -178,22 +188,38 @@ class ReducedLoaderStepper:
         return start
 
     def _read(self, poses: bool) -> tuple[dict, dict | None]:
-        """Signals (and the poses if ``poses``) at the present time, each computed once per period."""
+        """Signals (and the poses if ``poses``) at the present time: the span's signals, computed for all its
+        periods at once when first asked for (:meth:`_span_signals`), the poses for the present period alone."""
         if self._now is None or (poses and self._now[1] is None):
             if self._grid is None:  # at rest at t = 0: the batch run's first sample
                 self._now = self._rest()
                 return self._now
-            system, (at, values) = self.loader.system, self._present
-            x = self.core.state
-            u = np.array([values[name][at] for name in system.inputs])
-            y = system.output_values(x, u)
-            sig, pose = self.loader._signals(np.array([self.time]), x[None], y[None], self._grid,
-                                             lambda a: a[at : at + 1], poses)  # fmt: skip
-            self._now = (
-                {k: float(v[0]) for k, v in sig.items()},
-                {k: v[0] for k, v in pose.items()} if poses else None,
-            )
+            first_k, xs, ys, _ = self._span
+            i = self._k - first_k  # the present period's end in the run
+            at = 2 * self.steps * self._k - self._first  # ... and in the stretch
+            if poses or i == 0:  # (i 0: the run ended in its first period, the present is its start)
+                sig, pose = self.loader._signals(np.array([self.time]), xs[i : i + 1], ys[i : i + 1], self._grid,
+                                                 lambda a: a[at : at + 1], poses)  # fmt: skip
+                self._now = ({k: float(v[0]) for k, v in sig.items()},
+                             {k: v[0] for k, v in pose.items()} if poses else None)  # fmt: skip
+            else:
+                now = dict(zip(SIGNAL_NAMES, self._span_signals()[i - 1], strict=True))
+                now["t"] = self.time
+                self._now = (now, None)
         return self._now
+
+    def _span_signals(self) -> list[tuple[float, ...]]:
+        """Every signal of SIGNALS (in its order; ``t`` left to the caller) at the ends of the span's periods, a
+        tuple a period, the first period's end first: the batch path's formulas on all of them at once."""
+        if self._read_span is None:
+            first_k, xs, ys, error = self._span
+            n = len(xs) - 1 if error is None else error.samples - 1
+            start = 2 * self.steps * (first_k + 1) - self._first  # the first period's end in the stretch
+            ends = np.arange(n) * (2 * self.steps) + start
+            sig, ground, height, shift = self.loader._grid_signals(np.zeros(n), self._grid, lambda a: a[ends])
+            self.loader._state_signals(sig, xs[1 : n + 1], ys[1 : n + 1], ground, height, shift, sig)
+            self._read_span = list(zip(*(sig[name].tolist() for name in SIGNAL_NAMES), strict=True))
+        return self._read_span
 
     def _rest(self) -> tuple[dict, dict]:
         """The first sample (t = 0) as the batch run gives it, every lever 0."""
