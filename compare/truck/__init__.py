@@ -5,7 +5,7 @@ from pathlib import Path
 from bondbench.mjcf.truck.names import INPUTS, SIGNALS
 
 from ..machine import Bench, Machine, Setting
-from . import options, runs
+from . import fast, options, runs
 from .analytic import analytic, report_notes
 from .comfort import SPEC as COMFORT
 from .figures import figures
@@ -26,6 +26,8 @@ MACHINE = Machine(
     model_file=runs.model_file,
     world=runs.world,
     sweep_scene=runs.sweep_scene,
+    batch_reduced=fast.batch_reduced,
+    rollout_full=fast.rollout_full,
     mjcf_files=runs.mjcf_files,
     bench=Bench(
         scenario="truck_rig_60kmh_paper",

@@ -5,7 +5,9 @@ the same equations up to their float literals. :func:`family` turns the derived 
 module, where every float literal is read from a vector ``p``, and returns the variant's ``p``; all variants of
 one structure share that module, compiled once (``numba.njit(cache=True)``). :func:`simulate_batch` runs them
 through ``run_batch``, a ``prange`` loop over variants around the very loop of :meth:`System.simulate`
-(generated from the same template text), so each variant's samples equal its own single run bit for bit.
+(generated from the same template text, the discrete controller's law included), so each variant's samples equal
+its own single run bit for bit. Each variant may carry its own controller (gains and reference differ between
+variants: the truck's reference is its own static deflection) as long as all share one structure.
 
 The single-run path (``System`` and its generated module) is not touched: this module only reads it.
 """
@@ -71,8 +73,8 @@ def run_batch(X0, U, P, dt, nsteps, sample_every, ctrl_every, A, B, C, D, Z0, me
               STATUS):
     for v in prange(X0.shape[0]):
         x = X0[v].copy()
-        STATUS[v] = run(x, U[v], P[v], dt, nsteps, sample_every, ctrl_every, A, B, C, D, Z0, meas, ref, drive,
-                        XS[v], YS[v], US[v], BAD[v])
+        STATUS[v] = run(x, U[v], P[v], dt, nsteps, sample_every, ctrl_every, A[v], B[v], C[v], D[v], Z0[v], meas,
+                        ref[v], drive, XS[v], YS[v], US[v], BAD[v])
 '''
 
 
@@ -154,7 +156,7 @@ def simulate_batch(
     duration: float,
     dt: float,
     sample_rate: float,
-    controller: DiscreteController | None = None,
+    controller: DiscreteController | Sequence[DiscreteController | None] | None = None,
     threads: int | None = None,
 ) -> list[Trajectory | SimulationError]:
     """Integrate every variant ``systems[i]`` from ``x0[i]`` under ``inputs[i]`` in one compiled call.
@@ -163,7 +165,9 @@ def simulate_batch(
     ----------
     systems : variants of one equation structure (plain or :class:`VariantSystem`; their float literals differ).
     x0, inputs : per variant, as :meth:`System.simulate` takes them.
-    duration (s), dt (s, RK4 step), sample_rate (Hz), controller : shared by every variant.
+    duration (s), dt (s, RK4 step), sample_rate (Hz) : shared by every variant.
+    controller : one for every variant, or one per variant (one sample period, measured outputs, driven inputs
+        and matrix shapes; their numbers may differ).
     threads : numba threads over variants (None: numba's default).
 
     Returns
@@ -174,7 +178,7 @@ def simulate_batch(
 
     Raises
     ------
-    GraphError : the systems do not share one structure.
+    GraphError : the systems (or the per-variant controllers) do not share one structure.
     """
     if not systems:
         return []
@@ -186,7 +190,9 @@ def simulate_batch(
         if f.key != fam.key:
             raise GraphError(f"simulate_batch: {s.name} has another equation structure than {systems[0].name}")
     first = systems[0]
-    duration, dt, sample_rate, controller = first._run_arguments((), duration, dt, None, sample_rate, controller)
+    controllers = _per_variant(controller, len(systems))
+    duration, dt, sample_rate, _ = first._run_arguments((), duration, dt, None, sample_rate, controllers[0])
+    controller = controllers[0]
     sample_every = steps_per(1.0 / sample_rate, dt, f"{first.name}: sample period 1/{sample_rate:g} s")
     n_samples = int(round(duration * sample_rate))
     nsteps = n_samples * sample_every
@@ -204,7 +210,7 @@ def simulate_batch(
         except SimulationError as err:
             errors[i] = err
     P = np.ascontiguousarray(np.stack([p for _, p in fams])) if fam.n_params else np.zeros((n, 1))
-    ctrl_every, meas, drive, mats, ref = first._controller_arrays(controller, dt)
+    ctrl_every, meas, drive, mats, ref = _stacked(first, controllers, dt)
     XS = np.empty((n, n_samples + 1, nx))
     YS = np.empty((n, n_samples + 1, ny))
     US = np.empty((n, n_samples + 1, nu))
@@ -244,3 +250,28 @@ def _threads(count: int | None) -> int | None:
     previous = numba.get_num_threads()
     numba.set_num_threads(max(1, min(int(count), numba.config.NUMBA_NUM_THREADS)))
     return previous
+
+
+def _per_variant(controller, n: int) -> list[DiscreteController | None]:
+    """``controller`` as one entry per variant (a single one is shared); all must share one structure."""
+    if controller is None or isinstance(controller, DiscreteController):
+        return [controller] * n
+    out = list(controller)
+    if len(out) != n:
+        raise BondbenchError(f"simulate_batch: {n} systems, {len(out)} controllers")
+    first = out[0]
+    for c in out[1:]:
+        same = (c is None) == (first is None) and (c is None or (
+            (c.period, c.measure, c.drive) == (first.period, first.measure, first.drive)
+            and all(getattr(c, m).shape == getattr(first, m).shape for m in ("A", "B", "C", "D", "Z0"))))  # fmt: skip
+        if not same:
+            raise GraphError("simulate_batch: the variants' controllers differ in period, signals or structure")
+    return out
+
+
+def _stacked(system: System, controllers: Sequence[DiscreteController | None], dt: float) -> tuple:
+    """The compiled loop's controller arrays with a leading variant axis on the matrices and the reference."""
+    arrays = [system._controller_arrays(c, dt) for c in controllers]
+    ctrl_every, meas, drive, _, _ = arrays[0]
+    mats = [np.ascontiguousarray(np.stack([a[3][m] for a in arrays])) for m in range(5)]
+    return ctrl_every, meas, drive, mats, np.ascontiguousarray(np.stack([a[4] for a in arrays]))

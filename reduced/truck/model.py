@@ -29,6 +29,7 @@ from ..vehicle import point_mass, rigid_body_3dof, rk4_consistent_rate, spring_d
 from .params import BODIES, TruckParams
 
 MOMENTA = {"heave": "m", "roll": "J_wx", "pitch": "J_wy"}  # DOF -> its I element in rigid_body_3dof
+DT = 0.5e-3  # s, the RK4 step of every run (a sweep's batched runs take it too)
 
 
 def build_graph(p: TruckParams) -> BondGraph:
@@ -132,7 +133,7 @@ class ReducedTruck:
         return combine(*parts)
 
     def trajectory(self, inputs, duration: float, control: str = "passive", sample_rate: float = 1000.0,
-                   dt: float = 0.5e-3) -> Trajectory:  # fmt: skip
+                   dt: float = DT) -> Trajectory:  # fmt: skip
         """Raw states/outputs from static equilibrium (see :meth:`simulate`)."""
         ctrl = self.controller(control)
         return self.system.simulate(self.x_eq, self.system_inputs(inputs), duration, dt, sample_rate, ctrl)
@@ -154,14 +155,14 @@ class ReducedTruck:
 
         return system_inputs
 
-    def stepper(self, inputs, period: float, control: str = "passive", dt: float = 0.5e-3) -> TruckStepper:
+    def stepper(self, inputs, period: float, control: str = "passive", dt: float = DT) -> TruckStepper:
         """A step interface over the road ``inputs(t)``: :meth:`TruckStepper.step` advances whole periods
         ``period`` (s, a multiple of ``dt``); ``control`` runs the contract's controllers inside (``passive``:
         the active forces are the caller's actions)."""
         return TruckStepper(self, inputs, period, control, dt)
 
     def simulate(self, inputs, duration: float, control: str = "passive", sample_rate: float = 1000.0,
-                 dt: float = 0.5e-3) -> SimResult:  # fmt: skip
+                 dt: float = DT) -> SimResult:  # fmt: skip
         """Run from static equilibrium with road inputs ``inputs(t)`` (INPUTS) and controller ``control``.
 
         Returns every TRUCK_SIGNAL at t = k/sample_rate and the world poses of the bodies; stats hold the wall
