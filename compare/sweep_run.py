@@ -223,14 +223,35 @@ def connect(scheduler: str | None, workers: int):
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
-        try:
-            return Client(scheduler, timeout=SCHEDULER_TIMEOUT_S), None
-        except (OSError, TimeoutError, ValueError) as err:
-            reason = " ".join(str(err).split())[:160]
-            raise SweepError(f"--scheduler {scheduler}: no Dask scheduler answered within "
-                             f"{SCHEDULER_TIMEOUT_S:g} s ({reason})") from None  # fmt: skip
+        return _client(scheduler, SCHEDULER_TIMEOUT_S), None
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
     return Client(cluster), cluster
+
+
+def _client(scheduler: str, timeout: float):
+    """A Dask client on ``scheduler``, or a :class:`SweepError` within ``timeout`` (s): Dask's own timeout covers
+    the connection but not a peer that accepts it and never answers the handshake, so the client is made on a
+    daemon thread and abandoned at the deadline."""
+    import threading
+
+    from distributed import Client
+
+    done: list = []
+
+    def attempt() -> None:
+        try:
+            done.append(Client(scheduler, timeout=timeout))
+        except Exception as err:  # noqa: BLE001 - whatever Dask raised becomes the one-line reason below
+            done.append(err)
+
+    thread = threading.Thread(target=attempt, name="bondbench-dask-connect", daemon=True)
+    thread.start()
+    thread.join(timeout + 1.0)  # Dask's timeout first; one second more for it to report its own reason
+    result = done[0] if done else TimeoutError("the connection was taken but the handshake never came")
+    if isinstance(result, Exception):
+        reason = " ".join(str(result).split())[:160] or type(result).__name__
+        raise SweepError(f"--scheduler {scheduler}: no Dask scheduler answered within {timeout:g} s ({reason})")
+    return result
 
 
 def _dask(chunks: list[Chunk], workers: int, scheduler: str | None) -> Iterator[list]:

@@ -21,7 +21,7 @@ import numpy as np
 
 from bondbench.fullbody.engine import PhysicsError, check
 from bondbench.fullbody.truck.control import RearControl
-from bondbench.fullbody.truck.model import FullTruck, _Plan, _Record, _RoadDrive, _rig_road_heights
+from bondbench.fullbody.truck.model import FullTruck, _Plan, _Record, _rig_road_heights, _RoadDrive
 from bondbench.mjcf.errors import BondbenchError
 from bondbench.mjcf.names import Inputs
 from bondbench.mjcf.results import RunStats, SimResult
