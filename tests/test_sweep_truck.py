@@ -92,8 +92,8 @@ def test_fast_local_and_process_sweeps_equal_the_per_variant_sweep(tmp_path):
     status = slow.groupby("variant")["status"].first()
     assert list(status) == ["failed", "failed", "ok", "ok", "ok", "ok"]
     assert "body/cargo/mass = -" in slow[slow.variant == 0].reason.iloc[0]
-    ok = slow[(slow.status == "ok") & slow.nrmse.notna()]
-    assert len(ok) == 4 * 13 and (ok.nrmse < 0.01).all()
+    checked = slow[(slow.status == "ok") & slow.tolerance.notna()]
+    assert len(checked) == 4 * 13 and checked.passed.all() and (checked.nrmse < 0.01).all()  # the 13 checked signals
     drop = (*sweep_run.WALL_COLUMNS, "key")
     assert sweep_run.comparable(quick, drop).equals(sweep_run.comparable(slow, drop))
     assert sweep_run.comparable(procs).equals(sweep_run.comparable(quick))
