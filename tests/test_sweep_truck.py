@@ -61,13 +61,14 @@ def test_batched_reduced_truck_equals_single_compiled_runs_bitwise(items):
 def test_batch_refuses_controllers_of_another_structure(items):
     trucks = [runs.reduced_truck(m) for _, m in items[1:3]]
     with pytest.raises(Exception, match="controllers differ"):
-        simulate_batch([t.system for t in trucks], [t.x_eq for t in trucks],
-                       [t.system_inputs(runs.inputs(s, m)) for t, (s, m) in zip(trucks, items[1:3], strict=True)], 0.1, 5e-4, 500.0,
+        roads = [t.system_inputs(runs.inputs(s, m)) for t, (s, m) in zip(trucks, items[1:3], strict=True)]
+        simulate_batch([t.system for t in trucks], [t.x_eq for t in trucks], roads, 0.1, 5e-4, 500.0,
                        [trucks[0].controller("paper"), trucks[1].controller("p")])  # fmt: skip
 
 
-def test_closed_loop_rollout_equals_the_driver_bitwise(items):
-    rolled = fast.rollout_full(items, threads=2)
+@pytest.mark.parametrize("threads", [1, 2])
+def test_closed_loop_rollout_equals_the_driver_bitwise(items, threads):
+    rolled = fast.rollout_full(items, threads=threads)
     for (scenario, mjcf), (result, counts) in zip(items, rolled, strict=True):
         expect, expect_counts = runs.simulate(scenario, "fullbody", mjcf, None)
         assert counts == expect_counts and result.poses == {}

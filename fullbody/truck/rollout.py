@@ -6,8 +6,9 @@ Each chunk (one control period, or the least common period of the controller and
 velocity, ``mj_step1``, the controllers (:class:`~bondbench.fullbody.truck.control.RearControl`) set ``ctrl``,
 the sample is recorded, ``mj_step2``. The chunk's other steps, with ``ctrl`` and the road force held, run for
 every variant in one ``mujoco.rollout`` call over threads: ``mj_step`` from the same full physics state with the
-same inputs. The rig has no constraint rows (its tyres are tendons), so nothing else carries over between steps
-and each variant's signals equal its own :meth:`FullTruck.simulate` bit for bit (tests/test_sweep_truck.py).
+same inputs (on one thread, each variant's own ``mj_step`` instead). The rig has no constraint rows (its tyres
+are tendons), so nothing else carries over between steps and each variant's signals equal its own
+:meth:`FullTruck.simulate` bit for bit (tests/test_sweep_truck.py).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ import mujoco
 import mujoco.rollout
 import numpy as np
 
-from bondbench.fullbody.engine import PhysicsError, check
+from bondbench.fullbody.engine import PhysicsError, check, step
 from bondbench.fullbody.truck.control import RearControl
 from bondbench.fullbody.truck.model import FullTruck, _Plan, _Record, _rig_road_heights, _RoadDrive
 from bondbench.mjcf.errors import BondbenchError
@@ -121,7 +122,8 @@ def simulate_many(
     poses: bool = False,
 ) -> list[SimResult | BondbenchError]:
     """Run every vertical-rig variant ``trucks[i]`` over its road ``inputs[i]`` (as :meth:`FullTruck.simulate`
-    takes them) with the controllers of ``control``; ``threads``: rollout threads over variants.
+    takes them) with the controllers of ``control``; ``threads``: rollout threads over variants (1: no rollout
+    pool, each variant steps the rest of its chunks on its own data: a worker process of a sweep).
 
     Returns
     -------
@@ -155,8 +157,21 @@ def _run_group(variants: list[_Variant], threads: int) -> list[BondbenchError | 
     control = np.empty((n, model.nu + model.nv))
     errors: list[BondbenchError | None] = [None] * n
     live = list(range(n))
-    datas = [mujoco.MjData(model) for _ in range(max(1, threads))]
-    with mujoco.rollout.Rollout(nthread=max(1, threads)) as roller:
+    if threads <= 1:  # no pool to wake three thousand times: each variant's own data steps the rest of its chunk
+        for k in range(plan.n_chunks + 1):
+            for i in list(live):
+                v = variants[i]
+                try:
+                    v.start_chunk(k, state[i], control[i])
+                    if k < plan.n_chunks and v.rolled:
+                        step(v.model, v.data, v.rolled, v.name)
+                        mujoco.mj_getState(v.model, v.data, state[i], STATE)
+                except BondbenchError as err:
+                    errors[i] = err
+                    live.remove(i)
+        return errors
+    datas = [mujoco.MjData(model) for _ in range(threads)]
+    with mujoco.rollout.Rollout(nthread=threads) as roller:
         for k in range(plan.n_chunks + 1):
             for i in list(live):
                 try:
