@@ -45,8 +45,9 @@ def test_batched_reduced_truck_equals_single_compiled_runs_bitwise(items):
     """The controllers (P and PID, per-variant gains and references) run inside the batched compiled loop."""
     batched = fast.batch_reduced(items, threads=2)
     refs = set()
-    for (scenario, mjcf), (result, _) in zip(items, batched, strict=True):
+    for (scenario, mjcf), (result, counts) in zip(items, batched, strict=True):
         single = ReducedTruck(TruckParams.from_mjcf(mjcf))  # the literal single-run module of this variant
+        assert counts == single.counts()  # counted once for the family, equal to this variant's own count
         expect = single.simulate(runs.inputs(scenario, mjcf), scenario.duration, control=scenario.options.control,
                                  sample_rate=scenario.sample_rate)  # fmt: skip
         for name, values in expect.signals.items():

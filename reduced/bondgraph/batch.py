@@ -18,7 +18,7 @@ import hashlib
 import re
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from types import ModuleType
 
 import numpy as np
@@ -85,6 +85,7 @@ class Family:
     key: str
     module: ModuleType
     n_params: int
+    sizes: dict[str, int] = field(default_factory=dict, compare=False)  # System.counts(), the same for every member
 
 
 _FAMILIES: dict[str, Family] = {}
@@ -133,6 +134,12 @@ class VariantSystem(System):
     def _compile(self, source: str):
         self.family, self.params = family(self.equations)
         return _Bound(self.family, self.params)
+
+    def _count(self) -> dict[str, int]:
+        """Counted once per family: its members differ in their numbers only, not in their equations' shape."""
+        if not self.family.sizes:
+            self.family.sizes.update(super()._count())
+        return dict(self.family.sizes)
 
     def rhs_samples(self, xs: np.ndarray, us: np.ndarray) -> np.ndarray:
         """State derivatives at many samples (as :meth:`System.rhs_samples`), from the family's parametric RHS."""
@@ -184,7 +191,7 @@ def simulate_batch(
         return []
     if not (len(systems) == len(x0) == len(inputs)):
         raise BondbenchError(f"simulate_batch: {len(systems)} systems, {len(x0)} initial states, {len(inputs)} inputs")
-    fams = [family(s.equations) for s in systems]
+    fams = [(s.family, s.params) if isinstance(s, VariantSystem) else family(s.equations) for s in systems]
     fam = fams[0][0]
     for s, (f, _) in zip(systems, fams, strict=True):
         if f.key != fam.key:
