@@ -28,7 +28,7 @@ from .plausibility import findings, require_finite
 from .registry import get
 from .results import Outcome
 from .sweep import MAX_VARIANTS, Sweep, Variant, load, scenario_of
-from .sweep_mjcf import SweepError, edited_scene
+from .sweep_mjcf import Address, SweepError, edited_scene
 
 RUNNERS = ("dask", "processes", "local")
 SCHEDULER_TIMEOUT_S = 10.0  # s: a --scheduler that does not answer within this is an error
@@ -198,6 +198,10 @@ def prepare_folder(out: Path) -> None:
 
 # --- runners ----------------------------------------------------------------------------------------------------
 def _chunks(sweep: Sweep, todo: list[Variant], workers: int, scratch: Path, threads: int | None, logs: Path | None):
+    """Chunks of variants, those of one edited scene side by side: a worker builds (and caches) a scene's models
+    once for all its variants instead of every worker building every scene."""
+    mjcf = [q.label for q in sweep.quantities if isinstance(q.target, Address)]
+    todo = sorted(todo, key=lambda v: tuple(v.values[label] for label in mjcf))
     size = max(1, min(CHUNK_MAX, math.ceil(len(todo) / max(1, 4 * workers))))
     for i in range(0, len(todo), size):
         yield Chunk(sweep, tuple(todo[i : i + size]), str(scratch), threads, str(logs) if logs else None)
