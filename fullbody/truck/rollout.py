@@ -66,11 +66,11 @@ class _Variant:
         p, m = self.plan, self.model
         return (p.dt, p.chunk, p.n_chunks, p.out_every, p.ctrl_every, self.split, m.nq, m.nv, m.nu, m.na, m.ntendon)
 
-    def start_chunk(self, k: int, state: np.ndarray, control: np.ndarray) -> None:
-        """The first step of chunk ``k`` as the driver takes it; leaves the state after it in ``state`` and the held
-        inputs in ``control`` (ctrl, qfrc_applied)."""
+    def start_chunk(self, k: int, state: np.ndarray | None = None, control: np.ndarray | None = None) -> None:
+        """The first step of chunk ``k`` as the driver takes it, from ``state`` (None: the variant's own data);
+        leaves the state after it in ``state`` and the held inputs in ``control`` (ctrl, qfrc_applied)."""
         model, data, lay, plan, drive = self.model, self.data, self.scene.layout, self.plan, self.drive
-        if k > 0:
+        if k > 0 and state is not None:
             mujoco.mj_setState(model, data, state, STATE)
         data.qpos[lay.road_qpos] = drive.q[k]
         data.qvel[lay.road_dof] = drive.v[k]
@@ -98,9 +98,10 @@ class _Variant:
             if sample:  # mj_step2 computed the sample's acceleration and constraint forces
                 self.record.constraint[j // plan.out_every] = data.qfrc_constraint
                 self.record.qacc[j // plan.out_every] = data.qacc
-        mujoco.mj_getState(model, data, state, STATE)
-        control[: model.nu] = data.ctrl
-        control[model.nu :] = data.qfrc_applied
+        if state is not None:
+            mujoco.mj_getState(model, data, state, STATE)
+            control[: model.nu] = data.ctrl
+            control[model.nu :] = data.qfrc_applied
 
     def result(self, wall: float, poses: bool) -> SimResult:
         """The run's SimResult as :meth:`FullTruck.simulate` builds it (poses only if ``poses``)."""
@@ -162,10 +163,9 @@ def _run_group(variants: list[_Variant], threads: int) -> list[BondbenchError | 
             for i in list(live):
                 v = variants[i]
                 try:
-                    v.start_chunk(k, state[i], control[i])
+                    v.start_chunk(k)
                     if k < plan.n_chunks and v.rolled:
                         step(v.model, v.data, v.rolled, v.name)
-                        mujoco.mj_getState(v.model, v.data, state[i], STATE)
                 except BondbenchError as err:
                     errors[i] = err
                     live.remove(i)
