@@ -52,6 +52,7 @@ class _Variant:
         self.data.time = self.plan.t_chunk[0]
         lay = self.scene.layout
         self.susp_eq = {w: self.scene.length_eq[lay.susp[w]] for w in self.ctrl.loops}
+        self.road_q, self.road_v = _slice(lay.road_qpos), _slice(lay.road_dof)  # a run of addresses: a slice
         self.name = f"{truck.origin.name} ({truck.rig})"
         # RK4 (as in the driver) computes the chunk start with mj_forward and steps the whole chunk after it
         self.split = self.model.opt.integrator != mujoco.mjtIntegrator.mjINT_RK4
@@ -72,11 +73,11 @@ class _Variant:
         model, data, lay, plan, drive = self.model, self.data, self.scene.layout, self.plan, self.drive
         if k > 0 and state is not None:
             mujoco.mj_setState(model, data, state, STATE)
-        data.qpos[lay.road_qpos] = drive.q[k]
-        data.qvel[lay.road_dof] = drive.v[k]
+        data.qpos[self.road_q] = drive.q[k]
+        data.qvel[self.road_v] = drive.v[k]
         last = k == plan.n_chunks
         if not last:
-            data.qfrc_applied[lay.road_dof] = drive.f[k]
+            data.qfrc_applied[self.road_v] = drive.f[k]
         j = k - plan.n_pre
         sample = j >= 0 and j % plan.out_every == 0
         act = j >= 0 and plan.ctrl_every and j % plan.ctrl_every == 0
@@ -94,7 +95,8 @@ class _Variant:
             return
         if split:
             mujoco.mj_step2(model, data)
-            check(model, data, self.name)
+            if state is not None:  # on its own data the rest of the chunk's step() checks mj_step2's warnings too
+                check(model, data, self.name)
             if sample:  # mj_step2 computed the sample's acceleration and constraint forces
                 self.record.constraint[j // plan.out_every] = data.qfrc_constraint
                 self.record.qacc[j // plan.out_every] = data.qacc
@@ -166,6 +168,8 @@ def _run_group(variants: list[_Variant], threads: int) -> list[BondbenchError | 
                     v.start_chunk(k)
                     if k < plan.n_chunks and v.rolled:
                         step(v.model, v.data, v.rolled, v.name)
+                    elif k < plan.n_chunks:
+                        check(v.model, v.data, v.name)
                 except BondbenchError as err:
                     errors[i] = err
                     live.remove(i)
@@ -194,3 +198,9 @@ def _run_group(variants: list[_Variant], threads: int) -> list[BondbenchError | 
                                              f"{plan.t_chunk[k]:.6g} s")  # fmt: skip
                     live.remove(i)
     return errors
+
+
+def _slice(addresses: np.ndarray) -> slice | np.ndarray:
+    """``addresses`` as a slice where they are consecutive (cheaper to assign through), else unchanged."""
+    a = [int(i) for i in addresses]
+    return slice(a[0], a[-1] + 1) if a and a == list(range(a[0], a[-1] + 1)) else addresses
