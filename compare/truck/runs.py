@@ -9,12 +9,13 @@ from pathlib import Path
 
 import mujoco
 
+from bondbench.fullbody.bare import BareRun
 from bondbench.fullbody.truck import FullTruck
 from bondbench.fullbody.truck.model import SCENES
 from bondbench.mjcf import model_path
 from bondbench.mjcf.files import XmlIndex, compile_file
 from bondbench.mjcf.names import WHEELS, Inputs
-from bondbench.mjcf.results import SimResult
+from bondbench.mjcf.results import SimResult, Sink
 from bondbench.mjcf.truck.control import MODES
 from bondbench.reduced.bondgraph.batch import VariantSystem
 from bondbench.reduced.truck import ReducedTruck
@@ -80,24 +81,50 @@ def inputs(scenario: Scenario, mjcf: Path | None = None) -> Inputs:
 
 
 def simulate(
-    scenario: Scenario, model: str, mjcf: Path | None = None, setting: Setting | None = None
+    scenario: Scenario,
+    model: str,
+    mjcf: Path | None = None,
+    setting: Setting | None = None,
+    sink: Sink | None = None,
+    poses: bool = True,
 ) -> tuple[SimResult, Counts]:
     """One truck model on ``scenario`` (on a sweep's edited scene ``mjcf`` if given); ``setting`` overrides the
-    full model's integrator and timestep."""
+    full model's integrator and timestep; ``sink`` takes the result's parts as the model computes them;
+    ``poses`` False: a result without poses (nothing to draw; timed runs)."""
     o = scenario.options
     if model == "reduced":
         truck = reduced_truck(mjcf)
         step = {"dt": setting.reduced_step} if setting and setting.reduced_step else {}
         result = truck.simulate(
-            inputs(scenario, mjcf), scenario.duration, control=o.control, sample_rate=scenario.sample_rate, **step
+            inputs(scenario, mjcf),
+            scenario.duration,
+            control=o.control,
+            sample_rate=scenario.sample_rate,
+            sink=sink,
+            poses=poses,
+            **step,
         )
         return result, truck.counts()
     full = full_truck(o.rig, setting, mjcf)
     bump = {"height": o.bump_height, "length": o.bump_length, "speed": o.speed} if o.rig == "drive" else None
     result = full.simulate(
-        inputs(scenario, mjcf), scenario.duration, control=o.control, sample_rate=scenario.sample_rate, bump=bump
+        inputs(scenario, mjcf),
+        scenario.duration,
+        control=o.control,
+        sample_rate=scenario.sample_rate,
+        bump=bump,
+        sink=sink,
+        poses=poses,
     )
     return result, full.counts()
+
+
+def raw_full(scenario: Scenario, mjcf: Path | None = None) -> BareRun:
+    """The full model's MuJoCo steps on ``scenario`` without its driver (``bondbench bench``'s yardstick)."""
+    o = scenario.options
+    bump = {"height": o.bump_height, "length": o.bump_length, "speed": o.speed} if o.rig == "drive" else None
+    return full_truck(o.rig, None, mjcf).bare_run(inputs(scenario, mjcf), scenario.duration, o.control,
+                                                  scenario.sample_rate, bump)  # fmt: skip
 
 
 def model_file(mjcf: Path | None = None) -> Path:

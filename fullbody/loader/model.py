@@ -10,16 +10,17 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from bondbench.fullbody.engine import step
+from bondbench.fullbody.bare import BareRun
+from bondbench.fullbody.engine import check, step
 from bondbench.fullbody.loader.build import TYRE_AXES, build_model, tyre_geom, tyre_joint
 from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import BondbenchError, ModelFileError
 from bondbench.mjcf.loader.names import INPUTS, SIGNALS
 from bondbench.mjcf.loader.operator import Commands, Operator, operate
 from bondbench.mjcf.names import WHEELS, Inputs, evaluate_inputs, names_of
-from bondbench.mjcf.results import RunStats, SimResult
+from bondbench.mjcf.results import RunStats, SimResult, Sink
 from bondbench.mjcf.terrain import Bump, terrain_height
-from bondbench.mjcf.timing import steps_per
+from bondbench.mjcf.timing import steps_per, stream_parts
 
 DEFAULT_SCENE = model_path("loader", "scene.xml")
 SETTLE_TIME = 3.0  # s with the controls at rest and the tyre damping raised by SETTLE_DAMPING, then FINAL_SETTLE
@@ -52,7 +53,10 @@ class FullLoader:
         self.op = Operator.from_model(model, origin)
         m = model
         self._wheel_sites = [m.site(f"wheel_{w}").id for w in WHEELS]
-        self._tyre_geoms = {m.geom(tyre_geom(w)).id: i for i, w in enumerate(WHEELS)}
+        self._geom_wheel = [-1] * m.ngeom  # geom id -> index of its wheel in WHEELS (-1: no tyre)
+        for i, w in enumerate(WHEELS):
+            self._geom_wheel[m.geom(tyre_geom(w)).id] = i
+        self._force = np.zeros(6)
         self._act = {name: m.actuator(name).id for name in ("steer", "drive_front", "drive_rear", "lift", "tilt")}
         self._hold = m.equality("payload_hold").id
         self._body = {name: m.body(name).id for name in POSE_BODIES}
@@ -128,18 +132,20 @@ class FullLoader:
         return d
 
     def _tyre_loads(self, d: mujoco.MjData) -> np.ndarray:
-        """Vertical (world z) contact force on each tyre (N)."""
-        loads = np.zeros(len(WHEELS))
-        f = np.zeros(6)
-        for i in range(d.ncon):
-            c = d.contact[i]
-            wheel = self._tyre_geoms.get(c.geom[0], self._tyre_geoms.get(c.geom[1]))
-            if wheel is None:
-                continue
-            mujoco.mj_contactForce(self.model, d, i, f)
-            fz = c.frame.reshape(3, 3).T[2] @ f[:3]  # force on geom2 along world z
-            loads[wheel] += fz if c.geom[1] in self._tyre_geoms else -fz
-        return loads
+        """Vertical (world z) contact force on each tyre (N): every contact of a tyre, in MuJoCo's order."""
+        n, loads, wheel_of = d.ncon, [0.0] * len(WHEELS), self._geom_wheel
+        if not n:
+            return np.array(loads)
+        con, force, f = d.contact, np.empty((n, 3)), self._force
+        for i in range(n):
+            mujoco.mj_contactForce(self.model, d, i, f)  # in the contact frame
+            force[i] = f[:3]
+        fz = np.vecdot(con.frame.reshape(n, 3, 3)[:, :, 2], force).tolist()  # force on geom2 along world z
+        for (first, second), z in zip(con.geom.tolist(), fz, strict=True):
+            wheel = wheel_of[first] if wheel_of[first] >= 0 else wheel_of[second]
+            if wheel >= 0:
+                loads[wheel] += z if wheel_of[second] >= 0 else -z
+        return np.array(loads)
 
     # ------------------------------------------------------------------ public API
     def counts(self) -> dict[str, int]:
@@ -181,49 +187,96 @@ class FullLoader:
         return out
 
     def simulate(
-        self, inputs: Inputs, duration: float, sample_rate: float = 100.0, observer: Observer | None = None
+        self,
+        inputs: Inputs,
+        duration: float,
+        sample_rate: float = 100.0,
+        observer: Observer | None = None,
+        sink: Sink | None = None,
+        poses: bool = True,
     ) -> SimResult:
         """Run from the settled state for ``duration`` s under ``inputs`` (names of ``INPUTS``).
 
         Samples at ``sample_rate`` Hz, which must divide the physics rate; ``observer(model, data)``, if given,
-        is called at every sample (for diagnostics beyond the signals). Raises
-        :class:`~bondbench.mjcf.errors.BondbenchError` on bad inputs and ``PhysicsError`` if MuJoCo diverges.
+        is called at every sample (for diagnostics beyond the signals); ``sink``, if given, with consecutive parts
+        of the result as the run goes (``mjcf.timing.stream_parts``; their stats the run's, with the wall time
+        so far), the result being their join; ``poses`` False leaves ``SimResult.poses`` empty (they are for the
+        3D view). Raises :class:`~bondbench.mjcf.errors.BondbenchError` on bad inputs and ``PhysicsError`` if
+        MuJoCo diverges.
         """
         m = self.model
-        dt = m.opt.timestep
-        if not duration > 0 or not sample_rate > 0:
+        if not sample_rate > 0:
             raise BondbenchError(f"{self.origin}: duration and sample_rate must be > 0")
-        per_sample = steps_per(1.0 / sample_rate, dt, f"{self.origin}: sample period 1/sample_rate")
-        nsteps = int(round(duration / dt))
-        t_step = np.arange(nsteps) * dt
-        u = evaluate_inputs(inputs, t_step, INPUTS, "loader inputs")
-        s = self._settle()
+        per_sample = steps_per(1.0 / sample_rate, m.opt.timestep, f"{self.origin}: sample period 1/sample_rate")
+        ctrl, release = self.open_loop(inputs, duration)
+        nsteps = len(ctrl)
         d = self._settled_data()
-        cmd = operate(self.op, u, dt, artic0=float(s.qpos[self._qadr["artic"]]))
-        ctrl = self._controls(cmd, u["speed"], float(s.hub_height.mean()))
-        release = nsteps if cmd.held.all() else int(np.argmin(cmd.held))  # the first step released
-        rec = _Recorder(self, nsteps // per_sample + 1)
-        rec.sample(d)
+        n_out = nsteps // per_sample + 1
+        rec = _Recorder(self, n_out, poses)
+        parts: list[SimResult] = []
+        ends = {stop: start for start, stop in stream_parts(n_out, sample_rate)} if sink else {}
+        spent = 0.0
+
+        def sample() -> None:
+            nonlocal spent
+            rec.sample(d)
+            if rec.i in ends:
+                paused = time.perf_counter()
+                parts.append(rec.result(self._stats(paused - wall - spent, nsteps), ends[rec.i]))
+                sink(parts[-1])
+                spent += time.perf_counter() - paused
+
+        d_ctrl, mj_step, warnings, count = d.ctrl, mujoco.mj_step, d.warning.number, np.count_nonzero
         wall = time.perf_counter()
+        sample()
         for k in range(nsteps):
             if k == release:
                 d.eq_active[self._hold] = 0
-            d.ctrl[:] = ctrl[k]
-            step(m, d, 1, self.origin)
+            d_ctrl[:] = ctrl[k]
+            mj_step(m, d)  # MuJoCo's warnings are counted: checked at the next sample
             if (k + 1) % per_sample == 0:
-                rec.sample(d)
+                if count(warnings):  # every warning since the previous sample
+                    check(m, d, self.origin)
+                sample()
                 if observer is not None:
                     observer(m, d)
-        wall = time.perf_counter() - wall
-        integrator = mujoco.mjtIntegrator(m.opt.integrator).name.removeprefix("mjINT_").lower()
-        stats = RunStats(
+        check(m, d, self.origin)
+        stats = self._stats(time.perf_counter() - wall - spent, nsteps)
+        return SimResult.joined(parts, stats) if sink else rec.result(stats)
+
+    def open_loop(self, inputs: Inputs, duration: float) -> tuple[np.ndarray, int]:
+        """The actuator controls at every step of a run of ``duration`` s under operator ``inputs`` (one row a
+        step, from the settled state) and the first step with the payload released (the step count if never)."""
+        m = self.model
+        dt = m.opt.timestep
+        if not duration > 0:
+            raise BondbenchError(f"{self.origin}: duration and sample_rate must be > 0")
+        nsteps = int(round(duration / dt))
+        u = evaluate_inputs(inputs, np.arange(nsteps) * dt, INPUTS, "loader inputs")
+        s = self._settle()
+        cmd = operate(self.op, u, dt, artic0=float(s.qpos[self._qadr["artic"]]))
+        release = nsteps if cmd.held.all() else int(np.argmin(cmd.held))
+        return self._controls(cmd, u["speed"], float(s.hub_height.mean())), release
+
+    def bare_run(self, inputs: Inputs, duration: float) -> BareRun:
+        """The MuJoCo steps of :meth:`simulate`'s run from the settled state, bare: its controls and the payload's
+        hold at every step (``ctrl``, ``eq_active``) in one rollout."""
+        ctrl, release = self.open_loop(inputs, duration)
+        d = self._settled_data()
+        spec = mujoco.mjtState.mjSTATE_CTRL | mujoco.mjtState.mjSTATE_EQ_ACTIVE
+        eq = np.tile(d.eq_active.astype(float), (len(ctrl), 1))
+        eq[release:, self._hold] = 0.0
+        return BareRun.of(self.model, d, len(ctrl), np.hstack([ctrl, eq]), int(spec))
+
+    def _stats(self, wall: float, nsteps: int) -> RunStats:
+        integrator = mujoco.mjtIntegrator(self.model.opt.integrator).name.removeprefix("mjINT_").lower()
+        return RunStats(
             wall_time_s=wall,
             steps=nsteps,
             rhs_calls=nsteps * (4 if integrator == "rk4" else 1),
             integrator=integrator,
-            timestep_s=dt,
+            timestep_s=self.model.opt.timestep,
         )
-        return rec.result(stats)
 
     def _controls(self, cmd: Commands, speed: np.ndarray, rolling_radius: float) -> np.ndarray:
         """Actuator controls at every step (rows) from the operator's commands and the travel ``speed`` (m/s): the
@@ -251,7 +304,7 @@ class _Recorder:
     SITES = ("axle_pivot", "boom_pivot", "bucket_pin", "bucket_lip", "payload", "lift_cyl_base", "boom_lift_pin")
     SITES += ("tilt_cyl_base", "crank_tilt_pin")
 
-    def __init__(self, loader: FullLoader, n: int) -> None:
+    def __init__(self, loader: FullLoader, n: int, poses: bool = True) -> None:
         self.loader = loader
         self.sites = [loader._site[name] for name in self.SITES] + loader._wheel_sites
         self.bodies = list(loader._body.values())
@@ -262,8 +315,10 @@ class _Recorder:
         self.com_z = np.zeros(n)
         self.rot = np.zeros((n, 2, 3, 3))  # rear frame, front frame
         self.front_pos = np.zeros((n, 3))
-        self.pose = np.zeros((n, len(self.bodies), 7))
+        self.pose = np.zeros((n if poses else 0, len(self.bodies), 7))
+        self.poses = poses
         self.loads = np.zeros((n, len(WHEELS)))
+        self.yaw = np.zeros(n)  # rad, from the settled heading (wrapped)
         self.qadr = [loader._qadr["artic"], loader._qadr["axle_roll"]]
         self.i = 0
 
@@ -276,21 +331,24 @@ class _Recorder:
         self.rot[i, 0] = d.xmat[self.rf].reshape(3, 3)
         self.rot[i, 1] = d.xmat[self.ff].reshape(3, 3)
         self.front_pos[i] = d.xpos[self.ff]
-        self.pose[i, :, :3] = d.xpos[self.bodies]
-        self.pose[i, :, 3:] = d.xquat[self.bodies]
+        if self.poses:
+            self.pose[i, :, :3] = d.xpos[self.bodies]
+            self.pose[i, :, 3:] = d.xquat[self.bodies]
         self.loads[i] = self.loader._tyre_loads(d)
         self.i += 1
 
-    def result(self, stats: RunStats) -> SimResult:
-        ld, n = self.loader, self.i
+    def result(self, stats: RunStats, start: int = 0) -> SimResult:
+        """The signals and poses of the samples ``start`` to the last one taken."""
+        ld, n, i0 = self.loader, self.i, start
         s = ld._settle()
-        site = {name: self.site_pos[:n, j] for j, name in enumerate(self.SITES)}
-        wheels = self.site_pos[:n, len(self.SITES) :]
-        rot_r, rot_f = self.rot[:n, 0], self.rot[:n, 1]
-        euler = np.stack([_euler(r) for r in rot_r]) - s.euler
+        site = {name: self.site_pos[i0:n, j] for j, name in enumerate(self.SITES)}
+        wheels = self.site_pos[i0:n, len(self.SITES) :]
+        rot_f = self.rot[i0:n, 1]
+        euler = np.stack([_euler(r) for r in self.rot[i0:n, 0]]) - s.euler
+        self.yaw[i0:n] = euler[:, 2]  # unwrapped over every sample so far
 
         def local(p: np.ndarray) -> np.ndarray:  # world points -> front frame
-            return np.einsum("nji,nj->ni", rot_f, p - self.front_pos[:n])
+            return np.einsum("nji,nj->ni", rot_f, p - self.front_pos[i0:n])
 
         def plane_angle(v: np.ndarray) -> np.ndarray:
             return np.arctan2(v[:, 2], v[:, 0])
@@ -300,15 +358,15 @@ class _Recorder:
         load = local(site["payload"])
         hub = wheels[..., 2] - terrain_height(ld.bumps, wheels[..., 0], wheels[..., 1])
         sig = {
-            "t": self.t[:n].copy(),
-            "heave": self.com_z[:n] - s.com_z,
+            "t": self.t[i0:n].copy(),
+            "heave": self.com_z[i0:n] - s.com_z,
             "roll": euler[:, 0],
             "pitch": euler[:, 1],
-            "yaw": np.unwrap(euler[:, 2]),
+            "yaw": np.unwrap(self.yaw[:n])[i0:],
             "x": site["axle_pivot"][:, 0].copy(),
             "y": site["axle_pivot"][:, 1].copy(),
-            "axle_roll": self.q[:n, 1].copy(),
-            "artic": self.q[:n, 0].copy(),
+            "axle_roll": self.q[i0:n, 1].copy(),
+            "artic": self.q[i0:n, 0].copy(),
             "boom_angle": boom,
             "bucket_angle": np.angle(np.exp(1j * (plane_angle(lip - pin) - boom))),
             "lift_cyl_len": np.linalg.norm(site["boom_lift_pin"] - site["lift_cyl_base"], axis=1),
@@ -319,7 +377,7 @@ class _Recorder:
         for j, w in enumerate(WHEELS):
             sig[f"tyre_defl_{w}"] = s.hub_height[j] - hub[:, j]
         for j, w in enumerate(WHEELS):
-            sig[f"tyre_load_{w}"] = self.loads[:n, j].copy()
+            sig[f"tyre_load_{w}"] = self.loads[i0:n, j].copy()
         signals = {name: sig[name] for name in names_of(SIGNALS)}
-        poses = {name: self.pose[:n, j].copy() for j, name in enumerate(ld._body)}
+        poses = {name: self.pose[i0:n, j].copy() for j, name in enumerate(ld._body)} if self.poses else {}
         return SimResult(model="fullbody", t=signals["t"], signals=signals, stats=stats, poses=poses)

@@ -18,14 +18,16 @@ import mujoco
 import numpy as np
 
 from bondbench.fullbody import rollout
-from bondbench.fullbody.engine import apply_setting, compile_spec, integrator_name, load_spec, step
+from bondbench.fullbody.bare import BareRun
+from bondbench.fullbody.engine import SplitStep, apply_setting, check, compile_spec, integrator_name, load_spec
 from bondbench.fullbody.statics import static_equilibrium
 from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import BondbenchError, ModelFileError
 from bondbench.mjcf.names import evaluate_inputs, names_of
+from bondbench.mjcf.quarter_car.contract import Actuator, suspension_actuator
 from bondbench.mjcf.quarter_car.names import INPUTS, SIGNALS
-from bondbench.mjcf.results import RunStats, SimResult
-from bondbench.mjcf.timing import steps_per
+from bondbench.mjcf.results import RunStats, SimResult, Sink
+from bondbench.mjcf.timing import steps_per, stream_parts
 
 BODIES = ("body", "wheel")  # the machine's bodies (the scene adds the road plate)
 LINEARISATION_STEP = 1e-5  # s, Euler step of the discrete map behind eigenvalues()
@@ -42,6 +44,7 @@ class _Layout:
     free_dofs: np.ndarray  # every DOF but the driven road plate
     susp: int
     tyre: int
+    actuator: Actuator | None  # the active suspension force (None: a passive scene)
 
     @classmethod
     def of(cls, model: mujoco.MjModel, origin: str | Path) -> _Layout:
@@ -59,6 +62,7 @@ class _Layout:
             free_dofs=np.setdiff1d(np.arange(model.nv), [int(road.dofadr[0])]),
             susp=get("tendon", "susp").id,
             tyre=get("tendon", "tyre").id,
+            actuator=suspension_actuator(model, origin),
         )
 
 
@@ -74,6 +78,9 @@ class FullQuarterCar:
         mujoco.mj_forward(model, data)
         self.qpos_eq = data.qpos.copy()
         self.length_eq = data.ten_length.copy()
+        mujoco.mj_resetData(model, data)
+        mujoco.mj_kinematics(model, data)
+        self.xpos0 = {b: data.body(b).xpos.copy() for b in BODIES}  # m, world, at qpos0
 
     @classmethod
     def from_mjcf(
@@ -147,13 +154,17 @@ class FullQuarterCar:
         cont = np.block([[np.zeros((n, n)), np.eye(n)], [stiff, damp]])
         return np.sort_complex(np.linalg.eigvals(cont))
 
-    def simulate(self, inputs, duration: float, sample_rate: float = 1000.0) -> SimResult:
+    def simulate(self, inputs, duration: float, sample_rate: float = 1000.0, sink: Sink | None = None,
+                 poses: bool = True) -> SimResult:  # fmt: skip
         """Run from static equilibrium; signals sampled at ``t = k / sample_rate``, k = 0..N.
 
         Parameters
         ----------
         inputs: ``inputs(t)`` gives ``road`` (m) and ``road_rate`` (m/s), vectorised over ``t`` (s);
-        duration (s); sample_rate (Hz): its period must be a whole number of timesteps.
+        duration (s); sample_rate (Hz): its period must be a whole number of timesteps; sink: called with
+        consecutive parts of the result as the run goes (``mjcf.timing.stream_parts``; their stats the run's,
+        with the wall time so far), the result being their join; poses: False leaves ``SimResult.poses``
+        empty (they are for the 3D view).
 
         Returns
         -------
@@ -184,51 +195,103 @@ class FullQuarterCar:
         name = f"{self.origin.name}"
         qpos, qvel, qfrc = data.qpos, data.qvel, data.qfrc_applied
         i_body, i_wheel = lay.qpos["body"], lay.qpos["wheel"]
+        parts: list[SimResult] = []
+        ends = {stop - 1: start for start, stop in stream_parts(n_out + 1, sample_rate)} if sink else {}
+        spent = 0.0
+        road_q, road_d, mj_step, split = lay.road_qpos, lay.road_dof, mujoco.mj_step, SplitStep(model)
+        ten_length, ten_velocity, warnings, count = (
+            data.ten_length,
+            data.ten_velocity,
+            data.warning.number,
+            np.count_nonzero,
+        )
+        nt = model.ntendon
         start = time.perf_counter()
         for n in range(n_steps + 1):
-            qpos[lay.road_qpos] = q_road[n]
-            qvel[lay.road_dof] = v_road[n]
-            if n % every == 0:
+            qpos[road_q] = q_road[n]
+            qvel[road_d] = v_road[n]
+            if n < n_steps:
+                qfrc[road_d] = f_road[n]
+            if n % every:
+                mj_step(model, data)  # MuJoCo's warnings are counted: checked at the next sample
+                continue
+            # a sample: the step's own forward gives its tendons (no second forward at the same state)
+            if n < n_steps:
+                split.begin(data)
+            else:
                 mujoco.mj_forward(model, data)
-                r = n // every
-                time_rec[r] = data.time
-                rec[r, 0], rec[r, 1] = qpos[i_body], qpos[i_wheel]
-                rec[r, 2:] = np.concatenate([data.ten_length, data.ten_velocity])
-            if n == n_steps:
-                break
-            qfrc[lay.road_dof] = f_road[n]
-            step(model, data, 1, name)
-        wall = time.perf_counter() - start
-        return self._result(rec, time_rec, wall, n_steps, duration, sample_rate)
+            r = n // every
+            time_rec[r] = data.time
+            row = rec[r]
+            row[0], row[1] = qpos[i_body], qpos[i_wheel]
+            row[2 : 2 + nt], row[2 + nt :] = ten_length, ten_velocity
+            if r in ends:
+                paused = time.perf_counter()
+                first = ends[r]
+                parts.append(self._result(rec[first : r + 1], time_rec[first : r + 1], paused - start - spent,
+                                          n_steps, duration, sample_rate, first, poses))  # fmt: skip
+                sink(parts[-1])
+                spent += time.perf_counter() - paused
+            if n < n_steps:
+                split.finish(data)
+            if count(warnings):  # every warning since the previous sample
+                check(model, data, name)
+        wall = time.perf_counter() - start - spent
+        if sink is not None:
+            return SimResult.joined(parts, self._stats(wall, n_steps))
+        return self._result(rec, time_rec, wall, n_steps, duration, sample_rate, poses=poses)
 
-    def _result(self, rec: np.ndarray, time_rec: np.ndarray, wall: float, n_steps: int, duration: float,
-                sample_rate: float) -> SimResult:  # fmt: skip
-        """The signals of recorded samples: rows [body qpos, wheel qpos, tendon lengths, tendon velocities]."""
-        model, lay, name = self.model, self.layout, self.origin.name
-        n_out = len(rec) - 1
-        stats = RunStats(
+    def bare_run(self, inputs, duration: float, sample_rate: float = 1000.0) -> BareRun:
+        """The MuJoCo steps of :meth:`simulate`'s run (same arguments) from its start state, bare: the plate where
+        it starts and held (the rig has no contacts, so a step costs what it costs in the run)."""
+        dt = float(self.model.opt.timestep)
+        n_steps = round(duration * sample_rate) * steps_per(1.0 / sample_rate, dt, "sample period 1/sample_rate")
+        road = evaluate_inputs(inputs, np.zeros(1), INPUTS, "full quarter_car")
+        data = mujoco.MjData(self.model)
+        data.qpos[:] = self.qpos_eq
+        data.qpos[self.layout.road_qpos], data.qvel[self.layout.road_dof] = road["road"][0], road["road_rate"][0]
+        return BareRun.of(self.model, data, n_steps)
+
+    def _stats(self, wall: float, n_steps: int) -> RunStats:
+        model = self.model
+        return RunStats(
             wall_time_s=wall,
             steps=n_steps,
             rhs_calls=n_steps * (4 if model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 else 1),
             integrator=self.integrator_name,
             timestep_s=float(model.opt.timestep),
         )
-        i_body, i_wheel = lay.qpos["body"], lay.qpos["wheel"]
+
+    def _result(self, rec: np.ndarray, time_rec: np.ndarray, wall: float, n_steps: int, duration: float,
+                sample_rate: float, first: int = 0, poses: bool = True) -> SimResult:  # fmt: skip
+        """The signals (and the poses if ``poses``) of recorded samples ``first, first + 1, ...``: rows [body
+        qpos, wheel qpos, tendon lengths, tendon velocities]."""
+        name = self.origin.name
+        stats = self._stats(wall, n_steps)
+        sig = {"t": np.arange(first, first + len(rec)) / sample_rate, **self.signals_of(rec)}
+        if not np.allclose(time_rec, sig["t"], rtol=0.0, atol=1e-9 * max(duration, 1.0)):
+            raise BondbenchError(f"{name}: sample times drifted from k/sample_rate")  # a timestep bookkeeping bug
+        signals = {n: sig[n] for n in names_of(SIGNALS)}
+        return SimResult("fullbody", sig["t"], signals, stats, self._poses(sig) if poses else {})
+
+    def signals_of(self, rec: np.ndarray, active: float = 0.0) -> dict[str, np.ndarray]:
+        """Every signal of ``SIGNALS`` but time from recorded rows [body qpos, wheel qpos, tendon lengths,
+        tendon velocities]; ``active``: the actuator's force on the suspension (N, compression +), zero in a
+        passive run."""
+        model, lay = self.model, self.layout
         nt = model.ntendon
         length, velocity = rec[:, 2 : 2 + nt], rec[:, 2 + nt :]
         sig = {
-            "t": np.arange(n_out + 1) / sample_rate,
-            "body_heave": rec[:, 0] - self.qpos_eq[i_body],
-            "wheel_heave": rec[:, 1] - self.qpos_eq[i_wheel],
+            "body_heave": rec[:, 0] - self.qpos_eq[lay.qpos["body"]],
+            "wheel_heave": rec[:, 1] - self.qpos_eq[lay.qpos["wheel"]],
         }
         for label, tid, force in (("susp", lay.susp, "susp_force"), ("tyre", lay.tyre, "tyre_load")):
             spring = model.tendon_stiffness[tid] * (model.tendon_lengthspring[tid, 0] - length[:, tid])
             sig[f"{label}_defl"] = self.length_eq[tid] - length[:, tid]
             sig[force] = spring - model.tendon_damping[tid] * velocity[:, tid]
-        if not np.allclose(time_rec, sig["t"], rtol=0.0, atol=1e-9 * max(duration, 1.0)):
-            raise BondbenchError(f"{name}: sample times drifted from k/sample_rate")  # a timestep bookkeeping bug
-        signals = {n: sig[n] for n in names_of(SIGNALS)}
-        return SimResult("fullbody", sig["t"], signals, stats, self._poses(sig))
+        if active:
+            sig["susp_force"] = sig["susp_force"] + active
+        return sig
 
     # --- open loop on mujoco.rollout (fullbody/rollout.py) ----------------------------------------------
     def rollout_sensors(self) -> list[tuple[str, str]]:
@@ -273,12 +336,10 @@ class FullQuarterCar:
 
     def _poses(self, sig: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         """World poses [x y z qw qx qy qz] of the bodies: their qpos0 place displaced by the heave."""
-        data = mujoco.MjData(self.model)
-        mujoco.mj_kinematics(self.model, data)
         poses = {}
         for b in BODIES:
             pose = np.zeros((len(sig["t"]), 7))
-            pose[:, :3] = data.body(b).xpos
+            pose[:, :3] = self.xpos0[b]
             pose[:, 2] += sig[f"{b}_heave"]
             pose[:, 3] = 1.0
             poses[b] = pose

@@ -13,12 +13,14 @@ from __future__ import annotations
 import copy
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
+from bondbench.fullbody.bare import BareRun
 from bondbench.fullbody.engine import apply_setting, check, integrator_name, load_spec, step
 from bondbench.fullbody.statics import static_equilibrium
 from bondbench.fullbody.truck.control import RearControl
@@ -27,8 +29,8 @@ from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import BondbenchError, ModelFileError, SimulationError
 from bondbench.mjcf.files import numeric
 from bondbench.mjcf.names import WHEELS, Inputs
-from bondbench.mjcf.results import RunStats, SimResult
-from bondbench.mjcf.timing import steps_per
+from bondbench.mjcf.results import RunStats, SimResult, Sink
+from bondbench.mjcf.timing import steps_per, stream_parts
 from bondbench.mjcf.truck.control import Gains, laws
 from bondbench.mjcf.truck.names import BODIES, POINTS, SIGNALS
 
@@ -263,6 +265,8 @@ class FullTruck:
         control: str = "passive",
         sample_rate: float = 1000.0,
         bump: dict | None = None,
+        sink: Sink | None = None,
+        poses: bool = True,
     ) -> SimResult:
         """Run one scenario from static equilibrium; signals sampled at ``t = k / sample_rate``, k = 0..N.
 
@@ -274,6 +278,9 @@ class FullTruck:
         ``{"height": H, "length": L, "speed": V}`` (m, m, m/s); the front tyres' contact points reach the bump
         start at t = 0 (the run starts one tyre radius of travel earlier, at rest, and that lead-in is not
         sampled), the rear ones A/V later.
+        sink: called with consecutive parts of the result as the run goes (``mjcf.timing.stream_parts``: each
+        under ``STREAM_SECONDS`` of samples; their stats the run's, with the wall time so far); the result is
+        their join. poses: False leaves ``SimResult.poses`` empty (they are for the 3D view; a timed run skips them).
 
         Returns
         -------
@@ -284,6 +291,31 @@ class FullTruck:
         ------
         BondbenchError for bad arguments or inputs; PhysicsError if MuJoCo warns or the state diverges.
         """
+        scene, plan, drive, road = self._prepare(inputs, duration, control, sample_rate, bump)
+        model = scene.model
+        t_out = plan.t_out
+        roads = _rig_road_heights(inputs, t_out) if road is None else _drive_road_heights(model, road, t_out)
+        parts: list[SimResult] = []
+
+        def emit(start: int, stop: int, wall: float) -> None:
+            rows = record.rows(start, stop)
+            signals = self._signals(scene, rows, {w: v[start:stop] for w, v in roads.items()})
+            part = SimResult("fullbody", t_out[start:stop], signals, _stats(model, plan, wall),
+                             self._poses(scene, rows.qpos) if poses else {})  # fmt: skip
+            parts.append(part)
+            sink(part)
+
+        record = _Record(model, plan.n_out + 1)
+        wall = self._run(scene, plan, drive, RearControl(self.gains, control), record, emit if sink else None)
+        stats = _stats(model, plan, wall)
+        if sink is not None:
+            return SimResult.joined(parts, stats)
+        signals = self._signals(scene, record, roads)
+        return SimResult("fullbody", t_out, signals, stats, self._poses(scene, record.qpos) if poses else {})
+
+    def _prepare(self, inputs: Inputs | None, duration: float, control: str, sample_rate: float,
+                 bump: dict | None) -> tuple[_Scene, _Plan, _RoadDrive, Bump | None]:  # fmt: skip
+        """The scene, time grid and road drive of one run (arguments of :meth:`simulate`), checked."""
         active = laws(control, "full truck")
         if not (duration > 0.0 and sample_rate > 0.0):
             raise BondbenchError(f"simulate: need duration > 0 and sample_rate > 0 (got {duration}, {sample_rate})")
@@ -295,30 +327,30 @@ class FullTruck:
         self._check_step_stability()
         scene = self._scene(road)
         plan = _Plan.of(scene.model, duration, sample_rate, self.gains.ts if active else None, road)
-        drive = _RoadDrive.of(scene, plan, inputs, road)
-        record, wall = self._run(scene, plan, drive, RearControl(self.gains, control))
-        model = scene.model
-        steps = plan.n_chunks * plan.chunk
-        stats = RunStats(
-            wall_time_s=wall,
-            steps=steps,
-            rhs_calls=steps * (4 if model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 else 1),
-            integrator=integrator_name(model),
-            timestep_s=plan.dt,
-        )
-        t_out = plan.t_out
-        roads = _rig_road_heights(inputs, t_out) if road is None else _drive_road_heights(model, road, t_out)
-        signals = self._signals(scene, record, roads)
-        return SimResult("fullbody", t_out, signals, stats, self._poses(scene, record))
+        return scene, plan, _RoadDrive.of(scene, plan, inputs, road), road
 
-    def _run(self, scene: _Scene, plan: _Plan, drive: _RoadDrive, ctrl: RearControl) -> tuple[_Record, float]:
-        """Step ``scene`` through ``plan`` with the road driven kinematically and the controllers sampled;
-        returns the record and the wall time (s) of the stepping loop."""
+    def bare_run(self, inputs: Inputs | None, duration: float, control: str = "passive", sample_rate: float = 1000.0,
+                 bump: dict | None = None) -> BareRun:  # fmt: skip
+        """The MuJoCo steps of :meth:`simulate`'s run (same arguments) from its start state, bare: the road where
+        it starts and held (the rig has no contacts, so a step costs what it costs in the run)."""
+        scene, plan, drive, _ = self._prepare(inputs, duration, control, sample_rate, bump)
+        data = mujoco.MjData(scene.model)
+        data.qpos[:] = scene.qpos_eq
+        data.time = plan.t_chunk[0]
+        data.qpos[scene.layout.road_qpos], data.qvel[scene.layout.road_dof] = drive.q[0], drive.v[0]
+        return BareRun.of(scene.model, data, plan.n_chunks * plan.chunk)
+
+    def _run(self, scene: _Scene, plan: _Plan, drive: _RoadDrive, ctrl: RearControl, record: _Record,
+             emit: Callable[[int, int, float], None] | None = None) -> float:  # fmt: skip
+        """Step ``scene`` through ``plan`` with the road driven kinematically and the controllers sampled into
+        ``record``; ``emit(start, stop, wall)`` (if given) is called once samples ``start:stop`` of a streamed
+        part are recorded. Returns the wall time (s) of the stepping loop (emitting excluded)."""
         model, layout = scene.model, scene.layout
         data = mujoco.MjData(model)
         data.qpos[:] = scene.qpos_eq
         data.time = plan.t_chunk[0]
-        record = _Record(model, plan.n_out + 1)
+        ends = {stop - 1: start for start, stop in stream_parts(plan.n_out + 1, plan.sample_rate)}
+        spent = 0.0
         susp_eq = {w: scene.length_eq[layout.susp[w]] for w in ctrl.loops}
         name = f"{self.origin.name} ({self.rig})"
         rk4 = model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
@@ -329,43 +361,63 @@ class FullTruck:
             plan.out_every,
             plan.ctrl_every,
         )
+        road_q, road_d, sites = _span(layout.road_qpos), _span(layout.road_dof), list(layout.point.values())
+        loops = [(layout.actuator[w], layout.susp[w], susp_eq[w], w) for w in ctrl.loops]
+        force, mj_step, mj_step1, mj_step2 = ctrl.force, mujoco.mj_step, mujoco.mj_step1, mujoco.mj_step2
+        warnings, count = data.warning.number, np.count_nonzero
         start = time.perf_counter()
         qpos, qvel, qfrc, ten_length, ctrl_in = data.qpos, data.qvel, data.qfrc_applied, data.ten_length, data.ctrl
         for k in range(n_chunks + 1):
-            qpos[layout.road_qpos] = drive.q[k]
-            qvel[layout.road_dof] = drive.v[k]
+            qpos[road_q] = drive.q[k]
+            qvel[road_d] = drive.v[k]
             if k < n_chunks:
-                qfrc[layout.road_dof] = drive.f[k]
+                qfrc[road_d] = drive.f[k]
             j = k - n_pre
             sample = j >= 0 and j % out_every == 0
             act = j >= 0 and ctrl_every and j % ctrl_every == 0
             if not (sample or act):
-                step(model, data, chunk, name)
+                mj_step(model, data, chunk)  # MuJoCo's warnings are counted: checked at the next sample
                 continue
             # Split stepping computes positions/velocities once for both the controller and the step;
             # RK4 (and the last sample) need a separate mj_forward.
             split = k < n_chunks and not rk4
             if split:
-                mujoco.mj_step1(model, data)
+                mj_step1(model, data)
             else:
                 mujoco.mj_forward(model, data)
             if act:
-                for w in ctrl.loops:
-                    ctrl_in[layout.actuator[w]] = ctrl.force(w, susp_eq[w] - ten_length[layout.susp[w]])
+                for actuator, tendon, eq, w in loops:
+                    ctrl_in[actuator] = force(w, eq - ten_length[tendon])
             if sample:
-                record.take(data, j // out_every)
+                i = j // out_every
+                record.take(data, i)
+                if not split:  # the forward gave the sample's acceleration
+                    _site_accelerations(model, data, sites, record.point[i])
+                    record.point_taken[i] = True
             if split:
-                mujoco.mj_step2(model, data)
+                mj_step2(model, data)
                 if sample:  # mj_step2 computed the sample's acceleration and constraint forces
-                    record.constraint[j // out_every] = data.qfrc_constraint
-                    record.qacc[j // out_every] = data.qacc
+                    record.constraint[i] = data.qfrc_constraint
+                    record.qacc[i] = data.qacc
+                    # its integration moved only qpos, qvel and time: at the sample's velocities again, the
+                    # com frames and site positions of mj_step1 and the sample's qacc give its site accelerations
+                    moved = qvel.copy()
+                    qvel[:] = record.qvel[i]
+                    _site_accelerations(model, data, sites, record.point[i])
+                    record.point_taken[i] = True
+                    qvel[:] = moved
                 if chunk > 1:
-                    step(model, data, chunk - 1, name)  # its warning check covers mj_step2's too
-                else:
-                    check(model, data, name)
+                    mj_step(model, data, chunk - 1)
             elif k < n_chunks:
-                step(model, data, chunk, name)
-        return record, time.perf_counter() - start
+                mj_step(model, data, chunk)
+            if sample:
+                if count(warnings):  # every warning since the previous sample
+                    check(model, data, name)
+                if emit is not None and j // out_every in ends:
+                    paused = time.perf_counter()
+                    emit(ends[j // out_every], j // out_every + 1, paused - start - spent)
+                    spent += time.perf_counter() - paused
+        return time.perf_counter() - start - spent
 
     def stepper(self, inputs: Inputs, period: float, control: str = "passive") -> FullTruckStepper:
         """A step interface on the vertical rig over the road ``inputs(t)``: :meth:`FullTruckStepper.step`
@@ -407,31 +459,31 @@ class FullTruck:
         (``mj_rnePostConstraint``, ``mj_objectAcceleration``) at the sampled state and ``qacc``."""
         model, layout = scene.model, scene.layout
         out = {f"{key}_acc": rec.qacc[:, dof].copy() for key, dof in layout.body_dof.items()}
+        sites = list(layout.point.values())
         data = mujoco.MjData(model)
-        acc = np.empty(6)
-        points = {name: np.empty((len(rec.time), 3)) for name in layout.point}
-        for i in range(len(rec.time)):
+        for i in np.flatnonzero(~rec.point_taken):  # samples the loop did not take them at: from the record
             data.qpos[:], data.qvel[:] = rec.qpos[i], rec.qvel[i]
-            mujoco.mj_forward(model, data)
+            # what the site acceleration reads: positions, com frames and velocities (not the whole forward)
+            mujoco.mj_kinematics(model, data)
+            mujoco.mj_comPos(model, data)
+            mujoco.mj_comVel(model, data)
             data.qacc[:] = rec.qacc[i]
-            mujoco.mj_rnePostConstraint(model, data)
-            for name, site in layout.point.items():
-                mujoco.mj_objectAcceleration(model, data, mujoco.mjtObj.mjOBJ_SITE, site, acc, 0)
-                points[name][i] = acc[3:] + model.opt.gravity  # the world's cacc holds -gravity
-        for name, values in points.items():
+            _site_accelerations(model, data, sites, rec.point[i])
+        for j, name in enumerate(layout.point):
             for k, axis in enumerate("xyz"):
-                out[f"{name}_{axis}_acc"] = values[:, k]
+                out[f"{name}_{axis}_acc"] = rec.point[:, j, k].copy()
         return out
 
-    def _poses(self, scene: _Scene, rec: _Record) -> dict[str, np.ndarray]:
-        """World poses [x y z qw qx qy qz] of the qpos0 bodies displaced by their motion from equilibrium."""
+    def _poses(self, scene: _Scene, qpos_rows: np.ndarray) -> dict[str, np.ndarray]:
+        """World poses [x y z qw qx qy qz] of the qpos0 bodies displaced by their motion from equilibrium, one
+        row per row of ``qpos_rows``."""
         model, layout = scene.model, scene.layout
         names = POSE_BODIES + (("road",) if self.rig == "drive" else ())
         ids = [model.body(b).id for b in names]
         data = mujoco.MjData(model)
-        poses = np.empty((len(names), rec.qpos.shape[0], 7))
+        poses = np.empty((len(names), qpos_rows.shape[0], 7))
         free = layout.free_dofs  # hinge and slide joints only: qpos and dof addresses coincide
-        for i, qpos in enumerate(rec.qpos):
+        for i, qpos in enumerate(qpos_rows):
             data.qpos[:] = qpos
             data.qpos[free] = model.qpos0[free] + qpos[free] - scene.qpos_eq[free]
             mujoco.mj_kinematics(model, data)
@@ -455,6 +507,7 @@ class _Plan:
     ctrl_every: int  # chunks between controller samples (0: no controller)
     t_chunk: np.ndarray  # s, start of each chunk (negative in the lead-in)
     t_out: np.ndarray  # s, sample times
+    sample_rate: float  # Hz
 
     @classmethod
     def of(cls, model: mujoco.MjModel, duration: float, sample_rate: float, ctrl_period: float | None,
@@ -477,6 +530,7 @@ class _Plan:
             ctrl_every=ctrl_steps // chunk if ctrl_steps else 0,
             t_chunk=(np.arange(n_chunks + 1) - n_pre) * period,
             t_out=np.arange(n_out + 1) / sample_rate,
+            sample_rate=sample_rate,
         )
 
     @property
@@ -509,6 +563,8 @@ class _Record:
     """Sampled raw state of one run (one row per output sample)."""
 
     def __init__(self, model: mujoco.MjModel, n: int) -> None:
+        self.point = np.empty((n, len(POINTS), 3))  # measuring points' accelerations (m/s^2, world, no gravity)
+        self.point_taken = np.zeros(n, dtype=bool)
         self.time = np.empty(n)
         self.qpos = np.empty((n, model.nq))
         self.qvel = np.empty((n, model.nv))
@@ -517,6 +573,13 @@ class _Record:
         self.velocity = np.empty((n, model.ntendon))
         self.ctrl = np.empty((n, model.nu))
         self.constraint = np.empty((n, model.nv))
+
+    def rows(self, start: int, stop: int) -> _Record:
+        """Samples ``start:stop`` (views)."""
+        part = object.__new__(_Record)
+        for key, value in vars(self).items():
+            setattr(part, key, value[start:stop])
+        return part
 
     def take(self, data: mujoco.MjData, i: int) -> None:
         self.time[i] = data.time
@@ -527,6 +590,34 @@ class _Record:
         self.velocity[i] = data.ten_velocity
         self.ctrl[i] = data.ctrl
         self.constraint[i] = data.qfrc_constraint
+
+
+def _site_accelerations(model: mujoco.MjModel, data: mujoco.MjData, sites: list[int], out: np.ndarray) -> None:
+    """Each site's linear acceleration (m/s^2, world axes, gravity excluded) into the rows of ``out`` from
+    ``data``'s positions, com frames, velocities and ``qacc`` (``mj_rnePostConstraint``, ``mj_objectAcceleration``)."""
+    mujoco.mj_rnePostConstraint(model, data)
+    acc = np.empty(6)
+    for row, site in enumerate(sites):
+        mujoco.mj_objectAcceleration(model, data, mujoco.mjtObj.mjOBJ_SITE, site, acc, 0)
+        out[row] = acc[3:] + model.opt.gravity  # the world's cacc holds -gravity
+
+
+def _span(index: np.ndarray) -> slice | np.ndarray:
+    """``index`` as a slice where it is contiguous (a cheaper assignment per chunk)."""
+    if len(index) and np.array_equal(index, np.arange(index[0], index[0] + len(index))):
+        return slice(int(index[0]), int(index[0]) + len(index))
+    return index
+
+
+def _stats(model: mujoco.MjModel, plan: _Plan, wall: float) -> RunStats:
+    steps = plan.n_chunks * plan.chunk
+    return RunStats(
+        wall_time_s=wall,
+        steps=steps,
+        rhs_calls=steps * (4 if model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 else 1),
+        integrator=integrator_name(model),
+        timestep_s=plan.dt,
+    )
 
 
 def truck_weight(model: mujoco.MjModel) -> float:
@@ -681,3 +772,7 @@ class FullTruckStepper:
         rec.take(data, 0)
         roads = _rig_road_heights(self.inputs, np.array([self._k]) / (1.0 / self.period))  # as t_out = k/rate
         return {name: float(v[0]) for name, v in self.truck._signals(self.scene, rec, roads).items()}
+
+    def poses(self) -> dict[str, np.ndarray]:
+        """World pose [x, y, z, qw, qx, qy, qz] of each body of the batch run's poses at the present time."""
+        return {name: pose[0] for name, pose in self.truck._poses(self.scene, self.data.qpos[None]).items()}
