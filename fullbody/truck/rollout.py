@@ -22,10 +22,19 @@ import numpy as np
 
 from bondbench.fullbody.engine import PhysicsError, check, step
 from bondbench.fullbody.truck.control import RearControl
-from bondbench.fullbody.truck.model import FullTruck, _Plan, _Record, _rig_road_heights, _RoadDrive
+from bondbench.fullbody.truck.model import (
+    FullTruck,
+    _Plan,
+    _Record,
+    _rig_road_heights,
+    _RoadDrive,
+    _site_accelerations,
+    _span,
+    _stats,
+)
 from bondbench.mjcf.errors import BondbenchError
 from bondbench.mjcf.names import Inputs
-from bondbench.mjcf.results import RunStats, SimResult
+from bondbench.mjcf.results import SimResult
 from bondbench.mjcf.truck.control import laws
 
 STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS
@@ -52,7 +61,7 @@ class _Variant:
         self.data.time = self.plan.t_chunk[0]
         lay = self.scene.layout
         self.susp_eq = {w: self.scene.length_eq[lay.susp[w]] for w in self.ctrl.loops}
-        self.road_q, self.road_v = _slice(lay.road_qpos), _slice(lay.road_dof)  # a run of addresses: a slice
+        self.road_q, self.road_v, self.sites = _span(lay.road_qpos), _span(lay.road_dof), list(lay.point.values())
         self.name = f"{truck.origin.name} ({truck.rig})"
         # RK4 (as in the driver) computes the chunk start with mj_forward and steps the whole chunk after it
         self.split = self.model.opt.integrator != mujoco.mjtIntegrator.mjINT_RK4
@@ -89,8 +98,13 @@ class _Variant:
         if act:
             for w in self.ctrl.loops:
                 data.ctrl[lay.actuator[w]] = self.ctrl.force(w, self.susp_eq[w] - data.ten_length[lay.susp[w]])
+        i = j // plan.out_every
+        rec = self.record
         if sample:
-            self.record.take(data, j // plan.out_every)
+            rec.take(data, i)
+            if not split:  # the forward gave the sample's acceleration
+                _site_accelerations(model, data, self.sites, rec.point[i])
+                rec.point_taken[i] = True
         if last:
             return
         if split:
@@ -98,8 +112,15 @@ class _Variant:
             if state is not None:  # on its own data the rest of the chunk's step() checks mj_step2's warnings too
                 check(model, data, self.name)
             if sample:  # mj_step2 computed the sample's acceleration and constraint forces
-                self.record.constraint[j // plan.out_every] = data.qfrc_constraint
-                self.record.qacc[j // plan.out_every] = data.qacc
+                rec.constraint[i] = data.qfrc_constraint
+                rec.qacc[i] = data.qacc
+                # as the driver: at the sample's velocities again, mj_step1's com frames and site positions and
+                # the sample's qacc give its site accelerations
+                moved = data.qvel.copy()
+                data.qvel[:] = rec.qvel[i]
+                _site_accelerations(model, data, self.sites, rec.point[i])
+                rec.point_taken[i] = True
+                data.qvel[:] = moved
         if state is not None:
             mujoco.mj_getState(model, data, state, STATE)
             control[: model.nu] = data.ctrl
@@ -107,12 +128,10 @@ class _Variant:
 
     def result(self, wall: float, poses: bool) -> SimResult:
         """The run's SimResult as :meth:`FullTruck.simulate` builds it (poses only if ``poses``)."""
-        model, plan, truck = self.model, self.plan, self.truck
-        steps = plan.n_chunks * plan.chunk
-        rk4 = model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
-        stats = RunStats(wall, steps, steps * (4 if rk4 else 1), truck.integrator_name, plan.dt)
-        signals = truck._signals(self.scene, self.record, _rig_road_heights(self.inputs, plan.t_out))
-        return SimResult("fullbody", plan.t_out, signals, stats, truck._poses(self.scene, self.record) if poses else {})
+        plan, truck, rec = self.plan, self.truck, self.record
+        signals = truck._signals(self.scene, rec, _rig_road_heights(self.inputs, plan.t_out))
+        drawn = truck._poses(self.scene, rec.qpos) if poses else {}
+        return SimResult("fullbody", plan.t_out, signals, _stats(self.model, plan, wall), drawn)
 
 
 def simulate_many(
@@ -198,9 +217,3 @@ def _run_group(variants: list[_Variant], threads: int) -> list[BondbenchError | 
                                              f"{plan.t_chunk[k]:.6g} s")  # fmt: skip
                     live.remove(i)
     return errors
-
-
-def _slice(addresses: np.ndarray) -> slice | np.ndarray:
-    """``addresses`` as a slice where they are consecutive (cheaper to assign through), else unchanged."""
-    a = [int(i) for i in addresses]
-    return slice(a[0], a[-1] + 1) if a and a == list(range(a[0], a[-1] + 1)) else addresses
