@@ -91,6 +91,7 @@ def run_chunk(chunk: Chunk) -> list[tuple[int, list[dict]]]:
         except BondbenchError as err:
             rows[variant.index] = [_failed(sweep, variant, err)]
     results: dict[int, dict[str, tuple]] = {v.index: {} for v, _, _ in ready}
+    drawn = chunk.logs is not None  # poses are for a log's 3D view: no row reads them
     failed: dict[int, BondbenchError] = {}
     for model in sweep.models:
         fast = (machine.batch_reduced if model == "reduced" else machine.rollout_full) if sweep.fast else None
@@ -109,7 +110,7 @@ def run_chunk(chunk: Chunk) -> list[tuple[int, list[dict]]]:
         for variant, scenario, mjcf in ready:
             try:
                 results[variant.index][model] = _timed(
-                    lambda s=scenario, m=mjcf, name=model: machine.simulate(s, name, m, None)
+                    lambda s=scenario, m=mjcf, name=model: machine.simulate(s, name, m, None, poses=drawn)
                 )
             except BondbenchError as err:
                 failed.setdefault(variant.index, err)
