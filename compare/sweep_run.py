@@ -28,7 +28,7 @@ from .plausibility import findings, require_finite
 from .registry import get
 from .results import Outcome
 from .sweep import MAX_VARIANTS, Sweep, Variant, load, scenario_of
-from .sweep_mjcf import SweepError, edited_scene
+from .sweep_mjcf import Address, SweepError, edited_scene
 
 RUNNERS = ("dask", "processes", "local")
 SCHEDULER_TIMEOUT_S = 10.0  # s: a --scheduler that does not answer within this is an error
@@ -91,6 +91,7 @@ def run_chunk(chunk: Chunk) -> list[tuple[int, list[dict]]]:
         except BondbenchError as err:
             rows[variant.index] = [_failed(sweep, variant, err)]
     results: dict[int, dict[str, tuple]] = {v.index: {} for v, _, _ in ready}
+    drawn = chunk.logs is not None  # poses are for a log's 3D view: no row reads them
     failed: dict[int, BondbenchError] = {}
     for model in sweep.models:
         fast = (machine.batch_reduced if model == "reduced" else machine.rollout_full) if sweep.fast else None
@@ -109,7 +110,7 @@ def run_chunk(chunk: Chunk) -> list[tuple[int, list[dict]]]:
         for variant, scenario, mjcf in ready:
             try:
                 results[variant.index][model] = _timed(
-                    lambda s=scenario, m=mjcf, name=model: machine.simulate(s, name, m, None)
+                    lambda s=scenario, m=mjcf, name=model: machine.simulate(s, name, m, None, poses=drawn)
                 )
             except BondbenchError as err:
                 failed.setdefault(variant.index, err)
@@ -198,6 +199,10 @@ def prepare_folder(out: Path) -> None:
 
 # --- runners ----------------------------------------------------------------------------------------------------
 def _chunks(sweep: Sweep, todo: list[Variant], workers: int, scratch: Path, threads: int | None, logs: Path | None):
+    """Chunks of variants, those of one edited scene side by side: a worker builds (and caches) a scene's models
+    once for all its variants instead of every worker building every scene."""
+    mjcf = [q.label for q in sweep.quantities if isinstance(q.target, Address)]
+    todo = sorted(todo, key=lambda v: tuple(v.values[label] for label in mjcf))
     size = max(1, min(CHUNK_MAX, math.ceil(len(todo) / max(1, 4 * workers))))
     for i in range(0, len(todo), size):
         yield Chunk(sweep, tuple(todo[i : i + size]), str(scratch), threads, str(logs) if logs else None)
@@ -223,14 +228,35 @@ def connect(scheduler: str | None, workers: int):
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
-        try:
-            return Client(scheduler, timeout=SCHEDULER_TIMEOUT_S), None
-        except (OSError, TimeoutError, ValueError) as err:
-            reason = " ".join(str(err).split())[:160]
-            raise SweepError(f"--scheduler {scheduler}: no Dask scheduler answered within "
-                             f"{SCHEDULER_TIMEOUT_S:g} s ({reason})") from None  # fmt: skip
+        return _client(scheduler, SCHEDULER_TIMEOUT_S), None
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
     return Client(cluster), cluster
+
+
+def _client(scheduler: str, timeout: float):
+    """A Dask client on ``scheduler``, or a :class:`SweepError` within ``timeout`` (s): Dask's own timeout covers
+    the connection but not a peer that accepts it and never answers the handshake, so the client is made on a
+    daemon thread and abandoned at the deadline."""
+    import threading
+
+    from distributed import Client
+
+    done: list = []
+
+    def attempt() -> None:
+        try:
+            done.append(Client(scheduler, timeout=timeout))
+        except Exception as err:  # noqa: BLE001 - whatever Dask raised becomes the one-line reason below
+            done.append(err)
+
+    thread = threading.Thread(target=attempt, name="bondbench-dask-connect", daemon=True)
+    thread.start()
+    thread.join(timeout + 1.0)  # Dask's timeout first; one second more for it to report its own reason
+    result = done[0] if done else TimeoutError("the connection was taken but the handshake never came")
+    if isinstance(result, Exception):
+        reason = " ".join(str(result).split())[:160] or type(result).__name__
+        raise SweepError(f"--scheduler {scheduler}: no Dask scheduler answered within {timeout:g} s ({reason})")
+    return result
 
 
 def _dask(chunks: list[Chunk], workers: int, scheduler: str | None) -> Iterator[list]:
