@@ -201,7 +201,7 @@ class _Deriver:
         rng = np.random.default_rng(0)
         gains = []
         for _ in range(3):
-            point = {n: float(rng.uniform(0.5, 2.0)) for n in free}
+            point = {n: float(rng.uniform(0.5, 2.0)) for n in sorted(free)}  # sorted: the same draws in every process
             at = lambda value, p=point: _evaluate(run, {**p, z: value})  # noqa: E731
             a = at(0.0)
             scale = 1.0 + abs(a or 0.0)
@@ -231,7 +231,7 @@ class _Deriver:
         code = self.flow(k) if el.kind == "I" else self.effort(k)
         run, free = _compiled(self.lines, code)
         rng = np.random.default_rng(0)
-        point = {n: float(rng.uniform(0.5, 2.0)) for n in free}
+        point = {n: float(rng.uniform(0.5, 2.0)) for n in sorted(free)}  # sorted: the same draws in every process
         base = _evaluate(run, point)
         energy = {f"x{j}" for j in range(self.n_energy)}
         coefficients = [0.0] * self.n_energy
