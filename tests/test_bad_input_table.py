@@ -76,8 +76,11 @@ OTHER = {  # name -> (argv with {placeholders}, words the line must hold, exit c
     "speed_inf_arg": (["run", "truck", "--speed", "inf"], ["speed", "'inf'"], 2),
     "speed_nan_arg": (["run", "truck", "--speed", "nan"], ["speed", "'nan'"], 2),
     "rate_zero": (["run", "truck", "--sample-rate", "0"], ["sample rate"], 2),
-    "rate_not_dividing": (["run", "truck", "--duration", "0.1", "--sample-rate", "7000", "--out", "{tmp}/r.mcap"],
-                          ["sample period", "timesteps"], 2),  # fmt: skip
+    "rate_not_dividing": (
+        ["run", "truck", "--duration", "0.1", "--sample-rate", "7000", "--out", "{tmp}/r.mcap"],
+        ["sample period", "timesteps"],
+        2,
+    ),  # fmt: skip
     "duration_arg_huge": (["run", "truck", "--duration", "5000", "--sample-rate", "100"], ["duration"], 2),
     "control_arg": (["run", "truck", "--control", "pd"], ["--control", "pd"], 2),
     "rig_arg": (["run", "truck", "--rig", "flying"], ["--rig", "flying"], 2),
@@ -85,8 +88,11 @@ OTHER = {  # name -> (argv with {placeholders}, words the line must hold, exit c
     "two_scenarios": (["run", "truck", "--scenario", "{twice_ok}"], ["holds 2 scenarios"], 2),
     "validate_machine": (["validate", "--machine", "tractor"], ["--machine", "tractor"], 2),
     "validate_scenario": (["validate", "--scenario", "no_such_scenario"], ["no_such_scenario"], 2),
-    "validate_report_is_file": (["validate", "--scenario", "truck_rig_60kmh_paper", "--report", "{plain}"],
-                                ["plain.txt", "not a folder"], 2),  # fmt: skip
+    "validate_report_is_file": (
+        ["validate", "--scenario", "truck_rig_60kmh_paper", "--report", "{plain}"],
+        ["plain.txt", "not a folder"],
+        2,
+    ),  # fmt: skip
     "validate_mjcf_truck": (["validate", "--machine", "truck", "--mjcf", "loader"], ["--mjcf", "truck"], 2),
     "bench_repeat_text": (["bench", "--repeat", "many"], ["--repeat", "many"], 2),
     "bench_mjcf_truck": (["bench", "--machine", "truck", "--mjcf", "loader"], ["--mjcf"], 2),
@@ -122,7 +128,7 @@ def inputs(tmp_path_factory) -> dict[str, Path]:
     out["empty"] = tmp / "empty.mcap"
     out["empty"].write_bytes(b"")
     out["binary"] = tmp / "binary.toml"
-    out["binary"].write_bytes(b"name = \"\xff\xfe\"\n")
+    out["binary"].write_bytes(b'name = "\xff\xfe"\n')
     out["fifo"] = tmp / "fifo.toml"
     os.mkfifo(out["fifo"])
     return out

@@ -180,11 +180,15 @@ def test_missing_and_unreadable_files_raise(tmp_path, capsys):
 PHYSICS = {  # name -> (edit of loader.xml or scene.xml, words the problem must name)
     "timestep": (("loader.xml", 'timestep="0.0025"', 'timestep="-0.0025"'), ["timestep -0.0025 s"]),
     "gravity_up": (("loader.xml", 'gravity="0 0 -9.81"', 'gravity="0 0 9.81"'), ["gravity", "must point down"]),
-    "ctrlrange": (("loader.xml", 'ctrlrange="-0.6981 0.6981"', 'ctrlrange="0.6981 -0.6981"'), ["actuator 'steer'",
-                                                                                              "reversed"]),
+    "ctrlrange": (
+        ("loader.xml", 'ctrlrange="-0.6981 0.6981"', 'ctrlrange="0.6981 -0.6981"'),
+        ["actuator 'steer'", "reversed"],
+    ),
     "negative_kp": (("loader.xml", 'kp="6e6"', 'kp="-6e6"'), ["actuator 'steer'", "gain -6e+06"]),
-    "floor_down": (("scene.xml", '<geom name="floor" size="0 0 0.05"', '<geom name="floor" pos="0 0 -100" '
-                                  'size="0 0 0.05"'), ["geom 'tyre_", "from the floor"]),
+    "floor_down": (
+        ("scene.xml", '<geom name="floor" size="0 0 0.05"', '<geom name="floor" pos="0 0 -100" size="0 0 0.05"'),
+        ["geom 'tyre_", "from the floor"],
+    ),
     "short_key": (("scene.xml", '0.96674 0 -0.25577 0"', '0.96674"'), ["key 'home'", "pad it silently"]),
 }
 

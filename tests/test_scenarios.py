@@ -115,11 +115,11 @@ def test_half_sine_road_front_then_rear_after_wheelbase_over_speed():
         ("tolerances = 1\n", "tolerances"),
         ("[tolerances]\ntruck = 0.01\n", "truck"),
         ("scenario = 5\n", "scenario"),
-        (T + 'duration = 1.0\nspeed_kmh = 10.0\ntolerances = 0.01\n', "tolerances"),
+        (T + "duration = 1.0\nspeed_kmh = 10.0\ntolerances = 0.01\n", "tolerances"),
         ('[[sweep]]\nname = "s"\nmachine = "truck"\nduration = 1.0\nspeeds_kmh = ["fast"]\n', "speeds_kmh"),
-        (T + 'duration = 1.0\nspeed_kmh = 10.0\n', "name"),  # checked, no tolerance
-        (T + 'duration = 0.0001\nspeed_kmh = 10.0\nchecked = false\n', "duration"),
-        (T + 'duration = 1e9\nspeed_kmh = 10.0\nchecked = false\n', "duration"),
+        (T + "duration = 1.0\nspeed_kmh = 10.0\n", "name"),  # checked, no tolerance
+        (T + "duration = 0.0001\nspeed_kmh = 10.0\nchecked = false\n", "duration"),
+        (T + "duration = 1e9\nspeed_kmh = 10.0\nchecked = false\n", "duration"),
     ],
 )
 def test_malformed_structure_is_one_line_naming_the_key(tmp_path, text, key):
