@@ -107,6 +107,7 @@ class FullLoader:
             finally:
                 m.dof_damping[self._tyre_dofs] = damping
             step(m, d, int(round(FINAL_SETTLE / m.opt.timestep)), self.origin)
+            self._recentre(d)
             rf = self._body["rear_frame"]
             self._settled = _Settled(
                 qpos=d.qpos.copy(),
@@ -117,6 +118,41 @@ class FullLoader:
                 hub_height=self._hub_height(d),
             )
         return self._settled
+
+    def _recentre(self, d: mujoco.MjData) -> None:
+        """Move the settled machine on level ground back to the keyframe's place: the rear axle pivot at its
+        keyframe (x, y). Released from the keyframe (0.74 m, level) the machine rises 20 mm to its rest height and
+        pitches 14 mrad; the tyres slip and roll in that transient and leave it about 11 mm forward, a place no
+        force holds (the drives at zero speed are dampers, the ground is level), so an artefact of the start.
+        Every free joint moves by the same horizontal shift: the same rest state, elsewhere on the same ground.
+        Left as settled if a tyre touches anything but the floor at either place (the shift would change its
+        support)."""
+        m = self.model
+        mujoco.mj_forward(m, d)  # positions and contacts of the state itself, not of the step before it
+        home = mujoco.MjData(m)
+        if m.nkey:
+            mujoco.mj_resetDataKeyframe(m, home, 0)
+        mujoco.mj_kinematics(m, home)
+        pivot = self._site["axle_pivot"]
+        shift = home.site_xpos[pivot, :2] - d.site_xpos[pivot, :2]
+        free = [m.jnt_qposadr[j] for j in np.flatnonzero(m.jnt_type == mujoco.mjtJoint.mjJNT_FREE)]
+        on_floor = self._on_floor(d)
+        for adr in free:
+            d.qpos[adr : adr + 2] += shift
+        mujoco.mj_forward(m, d)
+        if not (on_floor and self._on_floor(d)):
+            for adr in free:
+                d.qpos[adr : adr + 2] -= shift
+            mujoco.mj_forward(m, d)
+
+    def _on_floor(self, d: mujoco.MjData) -> bool:
+        """Whether every tyre contact of ``d`` is with the floor."""
+        floor = self.model.geom("floor").id
+        return all(
+            floor in (c.geom1, c.geom2)
+            for c in d.contact[: d.ncon]
+            if self._geom_wheel[c.geom1] >= 0 or self._geom_wheel[c.geom2] >= 0
+        )
 
     def _hub_height(self, d: mujoco.MjData) -> np.ndarray:
         p = d.site_xpos[self._wheel_sites]
