@@ -43,8 +43,14 @@ def test_settle_ends_at_the_keyframe_place(settled: tuple[FullLoader, FullLoader
     moved, left = settled
     home = _keyframe_pivot(moved.model)
     assert np.allclose(moved._settled_data().site("axle_pivot").xpos[:2], home[:2], atol=1e-9)
-    drift = left._settled_data().site("axle_pivot").xpos[0] - home[0]
+    d, m, s = left._settled_data(), left.model, left._settle()
+    drift = d.site("axle_pivot").xpos[0] - home[0]
     assert 5e-3 < drift < 20e-3  # the transient's creep (10.7 mm) that the move takes out
+    # and its cause: the rear wheels turned with the pitching frame, rolling R (pitch + spin), and the fore-aft
+    # tyre spring (the tread's slide, behind the hub when negative) took the pitched axis' share of the load
+    q = lambda name: d.qpos[m.jnt_qposadr[m.joint(name).id]]  # noqa: E731
+    rolled = s.hub_height[2] * (s.euler[1] + q("wheel_rl_spin")) - q("tyre_long_rl")
+    assert drift == pytest.approx(rolled, abs=5e-5)
 
 
 def test_moved_state_is_the_same_rest_state(settled: tuple[FullLoader, FullLoader]) -> None:

@@ -122,8 +122,10 @@ class FullLoader:
     def _recentre(self, d: mujoco.MjData) -> None:
         """Move the settled machine on level ground back to the keyframe's place: the rear axle pivot at its
         keyframe (x, y). Released from the keyframe (0.74 m, level) the machine rises 20 mm to its rest height and
-        pitches 14 mrad; the tyres slip and roll in that transient and leave it about 11 mm forward, a place no
-        force holds (the drives at zero speed are dampers, the ground is level), so an artefact of the start.
+        pitches 13.7 mrad; the wheels end turned with the frame (their spin relative to it back to 0.04 mrad), so
+        their treads roll R * pitch forward, 10.4 mm, and the fore-aft tyre springs take the pitched axis' share of the
+        load, 0.3 mm more: 10.7 mm that the keyframe's pose causes, at a place no force holds (level ground, the
+        drives at zero speed are dampers), so an artefact of the start, not of the machine.
         Every free joint moves by the same horizontal shift: the same rest state, elsewhere on the same ground.
         Left as settled if a tyre touches anything but the floor at either place (the shift would change its
         support)."""
