@@ -41,10 +41,9 @@ def code_version() -> str:
     """bondbench's version and a hash of its source and model files: a changed file reruns every variant."""
     root = Path(__file__).resolve().parent.parent
     digest = hashlib.sha256()
-    for path in sorted(root.rglob("*")):
-        if path.suffix in (".py", ".xml", ".toml") and "__pycache__" not in path.parts and ".venv" not in path.parts:
-            digest.update(str(path.relative_to(root)).encode())
-            digest.update(path.read_bytes())
+    for path in sorted(_sources(root)):
+        digest.update(str(path.relative_to(root)).encode())
+        digest.update(path.read_bytes())
     try:
         version = metadata.version("bondbench")
     except metadata.PackageNotFoundError:
@@ -52,12 +51,28 @@ def code_version() -> str:
     return f"{version}+{digest.hexdigest()[:12]}"
 
 
+def _sources(root: Path) -> Iterator[Path]:
+    """The .py, .xml and .toml files under ``root``, outside ``__pycache__`` and ``.venv`` (never walked)."""
+    for folder, subfolders, files in os.walk(root):
+        subfolders[:] = [d for d in subfolders if d not in ("__pycache__", ".venv")]
+        yield from (Path(folder, f) for f in files if os.path.splitext(f)[1] in (".py", ".xml", ".toml"))
+
+
+_KEY_PARTS: dict[int, tuple[Sweep, str, str]] = {}  # id(sweep) -> (sweep, JSON before and after the values)
+
+
 def variant_key(sweep: Sweep, variant: Variant) -> str:
-    """Hash of everything a variant's rows depend on (not its index, the other variants or the runner)."""
-    quantities = [(q.label, str(q.target), q.relative, q.base) for q in sweep.quantities]
-    inputs = [repr(asdict(sweep.base)), sorted(variant.values.items()), quantities, sweep.models, sweep.fast]
-    text = json.dumps([*inputs, code_version()], default=str)
-    return hashlib.sha256(text.encode()).hexdigest()[:24]
+    """Hash of everything a variant's rows depend on (not its index, the other variants or the runner): the
+    SHA-256 of the JSON list [base scenario, varied values, quantities, models, fast, code version]; all but the
+    values are written once per sweep."""
+    parts = _KEY_PARTS.get(id(sweep))
+    if parts is None or parts[0] is not sweep:
+        quantities = [(q.label, str(q.target), q.relative, q.base) for q in sweep.quantities]
+        head = json.dumps([repr(asdict(sweep.base))], default=str)[:-1]
+        tail = json.dumps([quantities, sweep.models, sweep.fast, code_version()], default=str)[1:]
+        parts = _KEY_PARTS[id(sweep)] = (sweep, head, tail)
+    values = json.dumps(sorted(variant.values.items()), default=str)
+    return hashlib.sha256(f"{parts[1]}, {values}, {parts[2]}".encode()).hexdigest()[:24]
 
 
 @dataclass(frozen=True)

@@ -275,7 +275,8 @@ class System:
         self.n_energy = sum(s.kind != "sensor" for s in eq.states)
         self.inputs = eq.inputs
         self.outputs = eq.outputs
-        self._fastest: dict[tuple[bytes, bytes], float] = {}  # fastest pole (1/s) by linearisation point
+        self._fastest: dict[tuple, float] = {}  # fastest pole (1/s) by linearisation point (() if linear)
+        self._is_linear: bool | None = None
         self._no_controller: tuple | None = None  # what the compiled loop takes for "no controller" (advance)
         self._sizes: dict[str, int] | None = None
         source = _TEMPLATE.format(name=graph.name, rhs=eq.rhs, out=eq.out, bonds=eq.bonds)
@@ -419,8 +420,8 @@ class System:
 
     def check_timestep(self, dt: float, x: np.ndarray, u: np.ndarray) -> None:
         """Refuse an RK4 timestep beyond the stability limit of the linearisation at (x, u)."""
-        key = (np.asarray(x, float).tobytes(), np.asarray(u, float).tobytes())
-        if key not in self._fastest:  # runs from the same start share their linearisation
+        key = () if self._linear() else (np.asarray(x, float).tobytes(), np.asarray(u, float).tobytes())
+        if key not in self._fastest:  # runs from the same start (any start, if linear) share their linearisation
             lam = self.eigenvalues(x, u)
             self._fastest[key] = float(np.abs(lam).max()) if lam.size else 0.0
         fastest = self._fastest[key]
@@ -430,6 +431,18 @@ class System:
                 f"|lambda| = {fastest:.4g} 1/s gives dt*|lambda| = {dt * fastest:.3g} > {RK4_STABILITY}; "
                 f"use dt <= {RK4_STABILITY / fastest:.3g} s"
             )
+
+    def _linear(self) -> bool:
+        """Whether the Jacobian df/dx is the same at every (x, u): no nonlinear law, every element's number a
+        constant, sources driven by an input name (they only add to the balances). Then one check covers all."""
+        if self._is_linear is None:
+            names = set(self.inputs)
+            self._is_linear = all(
+                el.law is None
+                and (el.value is None or isinstance(el.value, float) or (el.kind in ("Se", "Sf") and el.value in names and not el.signals))
+                for el in self.graph.elements.values()
+            )
+        return self._is_linear
 
     def energy(self, x: np.ndarray, x_ref: np.ndarray) -> np.ndarray:
         """Stored energy (J) relative to ``x_ref`` along rows of ``x``: sum p'^2/2m + k q'^2/2 (linear I, C),
