@@ -124,12 +124,13 @@ class Machine:
 
     # Sweeps (compare/sweep*.py). ``sweep_scene(scenario)``: the built-in scene a sweep edits for a scenario;
     # ``simulate`` then takes the edited copy as ``mjcf`` (None: a machine with a ``check`` edits its
-    # ``scene.xml``; one without takes no MJCF quantities). ``batch_reduced(items, threads)`` and
-    # ``rollout_full(items, threads)`` run many (scenario, mjcf) variants of one model at once, one
-    # ``(SimResult, Counts)`` or the variant's ``BondbenchError`` each; None: one ``simulate`` call per variant.
+    # ``scene.xml``; one without takes no MJCF quantities). ``batch_reduced(items, threads, poses)``
+    # and ``rollout_full(items, threads, poses)`` run many (scenario, mjcf) variants of one model at once, one
+    # ``(SimResult, Counts)`` (poses only if ``poses`` asks and the path has them) or the variant's
+    # ``BondbenchError`` each; None: one ``simulate`` call per variant.
     sweep_scene: Callable[[Scenario], Path] | None = None
-    batch_reduced: Callable[[Sequence[tuple[Scenario, Path | None]], int | None], list[Any]] | None = None
-    rollout_full: Callable[[Sequence[tuple[Scenario, Path | None]], int], list[Any]] | None = None
+    batch_reduced: Callable[[Sequence[tuple[Scenario, Path | None]], int | None, bool], list[Any]] | None = None
+    rollout_full: Callable[[Sequence[tuple[Scenario, Path | None]], int, bool], list[Any]] | None = None
 
     @property
     def signal_names(self) -> list[str]:

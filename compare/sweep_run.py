@@ -32,7 +32,7 @@ from .sweep_mjcf import Address, SweepError, edited_scene
 
 RUNNERS = ("dask", "processes", "local")
 SCHEDULER_TIMEOUT_S = 10.0  # s: a --scheduler that does not answer within this is an error
-CHUNK_MAX = 64  # variants per task at most (the batched kernel and rollout run a whole chunk in one call)
+CHUNK_MAX = 128  # variants per task at most (the batched kernel and rollout run a whole chunk in one call)
 WALL_COLUMNS = ("wall_reduced_s", "wall_fullbody_s")  # differ from run to run; every other column is exact
 
 
@@ -114,7 +114,7 @@ def run_chunk(chunk: Chunk) -> list[tuple[int, list[dict]]]:
             items = [(s, m) for _, s, m in ready]
             threads = chunk.threads if model == "reduced" else (chunk.threads or 2)
             start = time.perf_counter()
-            outs = fast(items, threads)
+            outs = fast(items, threads, poses=drawn)
             share = (time.perf_counter() - start) / max(1, len(items))
             for (variant, _, _), out in zip(ready, outs, strict=True):
                 if isinstance(out, BondbenchError):
@@ -214,13 +214,26 @@ def prepare_folder(out: Path) -> None:
 
 # --- runners ----------------------------------------------------------------------------------------------------
 def _chunks(sweep: Sweep, todo: list[Variant], workers: int, scratch: Path, threads: int | None, logs: Path | None):
-    """Chunks of variants, those of one edited scene side by side: a worker builds (and caches) a scene's models
-    once for all its variants instead of every worker building every scene."""
+    """Chunks of about ``len(todo) / (4 workers)`` variants (at most :data:`CHUNK_MAX`), one edited scene's
+    variants in one chunk where they fit (else split in equal parts): a scene's models are built (and cached)
+    once by one worker instead of by every worker that gets some of its variants."""
     mjcf = [q.label for q in sweep.quantities if isinstance(q.target, Address)]
-    todo = sorted(todo, key=lambda v: tuple(v.values[label] for label in mjcf))
+    scenes: dict[tuple, list[Variant]] = {}
+    for v in sorted(todo, key=lambda v: tuple(v.values[label] for label in mjcf)):
+        scenes.setdefault(tuple(v.values[label] for label in mjcf), []).append(v)
     size = max(1, min(CHUNK_MAX, math.ceil(len(todo) / max(1, 4 * workers))))
-    for i in range(0, len(todo), size):
-        yield Chunk(sweep, tuple(todo[i : i + size]), str(scratch), threads, str(logs) if logs else None)
+    pieces = []
+    for group in scenes.values():
+        parts = math.ceil(len(group) / size)
+        pieces += [group[len(group) * k // parts : len(group) * (k + 1) // parts] for k in range(parts)]
+    chunk: list[Variant] = []
+    for piece in pieces:
+        if chunk and len(chunk) + len(piece) > size:
+            yield Chunk(sweep, tuple(chunk), str(scratch), threads, str(logs) if logs else None)
+            chunk = []
+        chunk += piece
+    if chunk:
+        yield Chunk(sweep, tuple(chunk), str(scratch), threads, str(logs) if logs else None)
 
 
 def _local(chunks: list[Chunk], workers: int, scheduler: str | None) -> Iterator[list]:

@@ -118,9 +118,12 @@ def _variant_car(mjcf: Path | None) -> ReducedQuarterCar:
     return ReducedQuarterCar(QuarterCarParams.from_mjcf(mjcf), system=VariantSystem)
 
 
-def batch_reduced(items: Sequence[tuple[Scenario, Path | None]], threads: int | None = None) -> list:
+def batch_reduced(
+    items: Sequence[tuple[Scenario, Path | None]], threads: int | None = None, poses: bool = True
+) -> list:
     """The reduced model on many (scenario, mjcf) variants in batched compiled calls (one per duration and
-    sample rate); each result equals :func:`simulate`'s bit for bit. A failed variant gives its error."""
+    sample rate); each result equals :func:`simulate`'s bit for bit (its poses whatever ``poses`` asks). A failed
+    variant gives its error."""
     out: list = [None] * len(items)
     groups: dict[tuple[float, float], list[int]] = {}
     for i, (scenario, _) in enumerate(items):
@@ -141,12 +144,13 @@ def batch_reduced(items: Sequence[tuple[Scenario, Path | None]], threads: int | 
     return out
 
 
-def rollout_full(items: Sequence[tuple[Scenario, Path | None]], threads: int = 2) -> list:
+def rollout_full(items: Sequence[tuple[Scenario, Path | None]], threads: int = 2, poses: bool = True) -> list:
     """The full model on many variants open loop through ``mujoco.rollout`` (one call per duration and rate).
 
     Not bitwise equal to :func:`simulate`: there the road plate is reset to the road before every step, here it
     integrates the same per-step forces; at the bump's end the road rate jumps, which leaves the plate about half
-    a step of that rate off (1e-4 m at 30 km/h over a 15 mm bump). A failed variant gives its error.
+    a step of that rate off (1e-4 m at 30 km/h over a 15 mm bump). A failed variant gives its error; its poses are
+    whatever ``poses`` asks.
     """
     out: list = [None] * len(items)
     groups: dict[tuple[float, float], list[int]] = {}

@@ -32,8 +32,9 @@ def _groups(items: Sequence[Item]) -> dict[tuple, list[int]]:
     return groups
 
 
-def batch_reduced(items: Sequence[Item], threads: int | None = None) -> list:
-    """The reduced truck on many variants, one compiled call per group; (SimResult, counts) or the error each."""
+def batch_reduced(items: Sequence[Item], threads: int | None = None, poses: bool = True) -> list:
+    """The reduced truck on many variants, one compiled call per group; (SimResult, with poses if ``poses``,
+    counts) or the error each."""
     out: list = [None] * len(items)
     for (duration, rate, control, _), index in _groups(items).items():
         ready = {}
@@ -51,13 +52,13 @@ def batch_reduced(items: Sequence[Item], threads: int | None = None) -> list:
         runs = simulate_batch([t.system for t in trucks], [t.x_eq for t in trucks], [ready[i][1] for i in ok],
                               duration, DT, rate, [ready[i][2] for i in ok], threads=threads)  # fmt: skip
         for i, truck, tr in zip(ok, trucks, runs, strict=True):
-            out[i] = tr if isinstance(tr, BondbenchError) else (truck.result(tr, DT), truck.counts())
+            out[i] = tr if isinstance(tr, BondbenchError) else (truck.result(tr, DT, poses), truck.counts())
     return out
 
 
-def rollout_full(items: Sequence[Item], threads: int = 2) -> list:
+def rollout_full(items: Sequence[Item], threads: int = 2, poses: bool = False) -> list:
     """The full truck on many variants (vertical rig: closed-loop rollout; drive-over: the driver, one by one);
-    (SimResult without poses, counts) or the error each."""
+    (SimResult without poses whatever ``poses`` asks, counts) or the error each."""
     out: list = [None] * len(items)
     for (duration, rate, control, rig), index in _groups(items).items():
         if rig != "vertical":

@@ -439,7 +439,11 @@ class System:
             names = set(self.inputs)
             self._is_linear = all(
                 el.law is None
-                and (el.value is None or isinstance(el.value, float) or (el.kind in ("Se", "Sf") and el.value in names and not el.signals))
+                and (
+                    el.value is None
+                    or isinstance(el.value, float)
+                    or (el.kind in ("Se", "Sf") and el.value in names and not el.signals)
+                )
                 for el in self.graph.elements.values()
             )
         return self._is_linear
