@@ -205,6 +205,10 @@ def _write_rows(out: Path, key: str, rows: list[dict]) -> None:
     os.replace(tmp, path)
 
 
+def _read_rows(out: Path, key: str) -> list[dict]:
+    return json.loads((_store(out) / f"{key}.json").read_text(encoding="utf-8"))
+
+
 def prepare_folder(out: Path) -> None:
     """``out`` must be new, empty or a sweep's own folder (it holds ``sweep.json``): never someone's files."""
     if out.exists() and (not out.is_dir() or (any(out.iterdir()) and not (out / "sweep.json").is_file())):
@@ -355,10 +359,12 @@ def run_sweep(
     threads = 1 if runner != "local" else None
     chunks = list(_chunks(sweep, todo, workers, out / "mjcf", threads, log_dir))
     start, finished, last = time.perf_counter(), 0, 0.0
+    fresh: dict[int, list[dict]] = {}  # this run's rows, as written (Python scalars: equal to what is read back)
     if todo:
         for results in RUN[runner](chunks, workers, scheduler):
             for index, rows in results:
                 _write_rows(out, keys[index], rows)
+                fresh[index] = rows
             finished += len(results)
             now = time.perf_counter() - start
             if progress and (now - last > 1.0 or finished == len(todo)):
@@ -366,7 +372,7 @@ def run_sweep(
                 print(f"sweep: {finished}/{len(todo)} variants ({n - len(todo)} done before), {now:.1f} s, about "
                       f"{left:.0f} s left", file=sys.stderr, flush=True)  # fmt: skip
                 last = now
-    rows = [row for v in sweep.variants for row in json.loads((_store(out) / f"{keys[v.index]}.json").read_text())]
+    rows = [row for v in sweep.variants for row in fresh.get(v.index) or _read_rows(out, keys[v.index])]
     table = pd.DataFrame(rows)
     table.to_parquet(out / "results.parquet", index=False)
     table.to_csv(out / "results.csv", index=False)
