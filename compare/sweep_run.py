@@ -32,7 +32,7 @@ from .sweep_mjcf import Address, SweepError, edited_scene
 
 RUNNERS = ("dask", "processes", "local")
 SCHEDULER_TIMEOUT_S = 10.0  # s: a --scheduler that does not answer within this is an error
-CHUNK_MAX = 64  # variants per task at most (the batched kernel and rollout run a whole chunk in one call)
+CHUNK_MAX = 128  # variants per task at most (the batched kernel and rollout run a whole chunk in one call)
 WALL_COLUMNS = ("wall_reduced_s", "wall_fullbody_s")  # differ from run to run; every other column is exact
 
 
@@ -41,10 +41,9 @@ def code_version() -> str:
     """bondbench's version and a hash of its source and model files: a changed file reruns every variant."""
     root = Path(__file__).resolve().parent.parent
     digest = hashlib.sha256()
-    for path in sorted(root.rglob("*")):
-        if path.suffix in (".py", ".xml", ".toml") and "__pycache__" not in path.parts and ".venv" not in path.parts:
-            digest.update(str(path.relative_to(root)).encode())
-            digest.update(path.read_bytes())
+    for path in sorted(_sources(root)):
+        digest.update(str(path.relative_to(root)).encode())
+        digest.update(path.read_bytes())
     try:
         version = metadata.version("bondbench")
     except metadata.PackageNotFoundError:
@@ -52,12 +51,28 @@ def code_version() -> str:
     return f"{version}+{digest.hexdigest()[:12]}"
 
 
+def _sources(root: Path) -> Iterator[Path]:
+    """The .py, .xml and .toml files under ``root``, outside ``__pycache__`` and ``.venv`` (never walked)."""
+    for folder, subfolders, files in os.walk(root):
+        subfolders[:] = [d for d in subfolders if d not in ("__pycache__", ".venv")]
+        yield from (Path(folder, f) for f in files if os.path.splitext(f)[1] in (".py", ".xml", ".toml"))
+
+
+_KEY_PARTS: dict[int, tuple[Sweep, str, str]] = {}  # id(sweep) -> (sweep, JSON before and after the values)
+
+
 def variant_key(sweep: Sweep, variant: Variant) -> str:
-    """Hash of everything a variant's rows depend on (not its index, the other variants or the runner)."""
-    quantities = [(q.label, str(q.target), q.relative, q.base) for q in sweep.quantities]
-    inputs = [repr(asdict(sweep.base)), sorted(variant.values.items()), quantities, sweep.models, sweep.fast]
-    text = json.dumps([*inputs, code_version()], default=str)
-    return hashlib.sha256(text.encode()).hexdigest()[:24]
+    """Hash of everything a variant's rows depend on (not its index, the other variants or the runner): the
+    SHA-256 of the JSON list [base scenario, varied values, quantities, models, fast, code version]; all but the
+    values are written once per sweep."""
+    parts = _KEY_PARTS.get(id(sweep))
+    if parts is None or parts[0] is not sweep:
+        quantities = [(q.label, str(q.target), q.relative, q.base) for q in sweep.quantities]
+        head = json.dumps([repr(asdict(sweep.base))], default=str)[:-1]
+        tail = json.dumps([quantities, sweep.models, sweep.fast, code_version()], default=str)[1:]
+        parts = _KEY_PARTS[id(sweep)] = (sweep, head, tail)
+    values = json.dumps(sorted(variant.values.items()), default=str)
+    return hashlib.sha256(f"{parts[1]}, {values}, {parts[2]}".encode()).hexdigest()[:24]
 
 
 @dataclass(frozen=True)
@@ -99,7 +114,7 @@ def run_chunk(chunk: Chunk) -> list[tuple[int, list[dict]]]:
             items = [(s, m) for _, s, m in ready]
             threads = chunk.threads if model == "reduced" else (chunk.threads or 2)
             start = time.perf_counter()
-            outs = fast(items, threads)
+            outs = fast(items, threads, poses=drawn)
             share = (time.perf_counter() - start) / max(1, len(items))
             for (variant, _, _), out in zip(ready, outs, strict=True):
                 if isinstance(out, BondbenchError):
@@ -190,6 +205,10 @@ def _write_rows(out: Path, key: str, rows: list[dict]) -> None:
     os.replace(tmp, path)
 
 
+def _read_rows(out: Path, key: str) -> list[dict]:
+    return json.loads((_store(out) / f"{key}.json").read_text(encoding="utf-8"))
+
+
 def prepare_folder(out: Path) -> None:
     """``out`` must be new, empty or a sweep's own folder (it holds ``sweep.json``): never someone's files."""
     if out.exists() and (not out.is_dir() or (any(out.iterdir()) and not (out / "sweep.json").is_file())):
@@ -199,13 +218,26 @@ def prepare_folder(out: Path) -> None:
 
 # --- runners ----------------------------------------------------------------------------------------------------
 def _chunks(sweep: Sweep, todo: list[Variant], workers: int, scratch: Path, threads: int | None, logs: Path | None):
-    """Chunks of variants, those of one edited scene side by side: a worker builds (and caches) a scene's models
-    once for all its variants instead of every worker building every scene."""
+    """Chunks of about ``len(todo) / (4 workers)`` variants (at most :data:`CHUNK_MAX`), one edited scene's
+    variants in one chunk where they fit (else split in equal parts): a scene's models are built (and cached)
+    once by one worker instead of by every worker that gets some of its variants."""
     mjcf = [q.label for q in sweep.quantities if isinstance(q.target, Address)]
-    todo = sorted(todo, key=lambda v: tuple(v.values[label] for label in mjcf))
+    scenes: dict[tuple, list[Variant]] = {}
+    for v in sorted(todo, key=lambda v: tuple(v.values[label] for label in mjcf)):
+        scenes.setdefault(tuple(v.values[label] for label in mjcf), []).append(v)
     size = max(1, min(CHUNK_MAX, math.ceil(len(todo) / max(1, 4 * workers))))
-    for i in range(0, len(todo), size):
-        yield Chunk(sweep, tuple(todo[i : i + size]), str(scratch), threads, str(logs) if logs else None)
+    pieces = []
+    for group in scenes.values():
+        parts = math.ceil(len(group) / size)
+        pieces += [group[len(group) * k // parts : len(group) * (k + 1) // parts] for k in range(parts)]
+    chunk: list[Variant] = []
+    for piece in pieces:
+        if chunk and len(chunk) + len(piece) > size:
+            yield Chunk(sweep, tuple(chunk), str(scratch), threads, str(logs) if logs else None)
+            chunk = []
+        chunk += piece
+    if chunk:
+        yield Chunk(sweep, tuple(chunk), str(scratch), threads, str(logs) if logs else None)
 
 
 def _local(chunks: list[Chunk], workers: int, scheduler: str | None) -> Iterator[list]:
@@ -327,10 +359,12 @@ def run_sweep(
     threads = 1 if runner != "local" else None
     chunks = list(_chunks(sweep, todo, workers, out / "mjcf", threads, log_dir))
     start, finished, last = time.perf_counter(), 0, 0.0
+    fresh: dict[int, list[dict]] = {}  # this run's rows, as written (Python scalars: equal to what is read back)
     if todo:
         for results in RUN[runner](chunks, workers, scheduler):
             for index, rows in results:
                 _write_rows(out, keys[index], rows)
+                fresh[index] = rows
             finished += len(results)
             now = time.perf_counter() - start
             if progress and (now - last > 1.0 or finished == len(todo)):
@@ -338,7 +372,7 @@ def run_sweep(
                 print(f"sweep: {finished}/{len(todo)} variants ({n - len(todo)} done before), {now:.1f} s, about "
                       f"{left:.0f} s left", file=sys.stderr, flush=True)  # fmt: skip
                 last = now
-    rows = [row for v in sweep.variants for row in json.loads((_store(out) / f"{keys[v.index]}.json").read_text())]
+    rows = [row for v in sweep.variants for row in fresh.get(v.index) or _read_rows(out, keys[v.index])]
     table = pd.DataFrame(rows)
     table.to_parquet(out / "results.parquet", index=False)
     table.to_csv(out / "results.csv", index=False)
