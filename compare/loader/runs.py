@@ -80,13 +80,7 @@ def simulate(
     model's timestep (its integrator is the MJCF's: the loader needs the discrete one) and picks the reduced
     variant (``setting.reduced``, a name of VARIANTS; None: the default); ``sink`` takes the result's parts as
     the model computes them; ``poses`` False: a result without poses (nothing to draw; timed runs)."""
-    if mjcf is not None:
-        require_contract(Path(mjcf))
-    bump_set = bumps(scenario, mjcf)
-    if model == "reduced":
-        loader = reduced_loader(mjcf, bump_set, setting.reduced if setting else None)
-    else:
-        loader = full_loader(mjcf, bump_set, setting.timestep if setting else None)
+    loader = _model(model, mjcf, _ground(scenario, mjcf), setting)
     result = loader.simulate(
         inputs(scenario), scenario.duration, sample_rate=scenario.sample_rate, sink=sink, poses=poses
     )
@@ -95,9 +89,7 @@ def simulate(
 
 def raw_full(scenario: Scenario, mjcf: Path | None = None) -> BareRun:
     """The full model's MuJoCo steps on ``scenario`` without its driver (``bondbench bench``'s yardstick)."""
-    if mjcf is not None:
-        require_contract(Path(mjcf))
-    return full_loader(mjcf, bumps(scenario, mjcf)).bare_run(inputs(scenario), scenario.duration)
+    return full_loader(mjcf, _ground(scenario, mjcf)).bare_run(inputs(scenario), scenario.duration)
 
 
 def stepper(
@@ -110,13 +102,29 @@ def stepper(
     """One loader model on ``scenario``'s ground (its bumps) stepped ``period`` s at a time (None: the MJCF's
     control period, its timestep: the full model sets its controls every step), from the scenario's start; the
     levers are the caller's (``step(action)``, names of INPUTS). ``setting`` as in :func:`simulate`."""
+    bump_set = _ground(scenario, mjcf)
+    loader = _model(model, mjcf, bump_set, setting)
+    if model == "reduced":
+        return ReducedLoaderStepper(loader, period or float(full_loader(mjcf, bump_set).model.opt.timestep))
+    return FullLoaderStepper(loader, period)
+
+
+def _ground(scenario: Scenario, mjcf: Path | None = None) -> tuple[Bump, ...]:
+    """The scenario's bumps on the loader ``mjcf`` (default: the built-in one), a user's file checked against
+    the contract first (:func:`require_contract`)."""
     if mjcf is not None:
         require_contract(Path(mjcf))
-    bump_set = bumps(scenario, mjcf)
+    return bumps(scenario, mjcf)
+
+
+def _model(
+    model: str, mjcf: Path | None, bump_set: tuple[Bump, ...], setting: Setting | None
+) -> ReducedLoader | FullLoader:
+    """The cached ``model`` ("reduced": the variant ``setting.reduced``; else the full model at
+    ``setting.timestep``; None: the defaults) on ``bump_set``."""
     if model == "reduced":
-        period = period or float(full_loader(mjcf, bump_set).model.opt.timestep)
-        return ReducedLoaderStepper(reduced_loader(mjcf, bump_set, setting.reduced if setting else None), period)
-    return FullLoaderStepper(full_loader(mjcf, bump_set, setting.timestep if setting else None), period)
+        return reduced_loader(mjcf, bump_set, setting.reduced if setting else None)
+    return full_loader(mjcf, bump_set, setting.timestep if setting else None)
 
 
 def model_file(mjcf: Path | None = None) -> Path:

@@ -113,6 +113,14 @@ def sweep_scene(scenario: Scenario) -> Path:
     return model_path("quarter_car", "scene.xml")
 
 
+def _groups(items: Sequence[tuple[Scenario, Path | None]]) -> dict[tuple[float, float], list[int]]:
+    """Indices of ``items`` by (duration s, sample rate Hz): the variants one batched call can take."""
+    groups: dict[tuple[float, float], list[int]] = {}
+    for i, (scenario, _) in enumerate(items):
+        groups.setdefault((scenario.duration, scenario.sample_rate), []).append(i)
+    return groups
+
+
 @cache
 def _variant_car(mjcf: Path | None) -> ReducedQuarterCar:
     return ReducedQuarterCar(QuarterCarParams.from_mjcf(mjcf), system=VariantSystem)
@@ -125,10 +133,7 @@ def batch_reduced(
     sample rate); each result equals :func:`simulate`'s bit for bit (its poses whatever ``poses`` asks). A failed
     variant gives its error."""
     out: list = [None] * len(items)
-    groups: dict[tuple[float, float], list[int]] = {}
-    for i, (scenario, _) in enumerate(items):
-        groups.setdefault((scenario.duration, scenario.sample_rate), []).append(i)
-    for (duration, rate), index in groups.items():
+    for (duration, rate), index in _groups(items).items():
         cars = {}
         for i in index:
             try:
@@ -153,10 +158,7 @@ def rollout_full(items: Sequence[tuple[Scenario, Path | None]], threads: int = 2
     whatever ``poses`` asks.
     """
     out: list = [None] * len(items)
-    groups: dict[tuple[float, float], list[int]] = {}
-    for i, (scenario, _) in enumerate(items):
-        groups.setdefault((scenario.duration, scenario.sample_rate), []).append(i)
-    for (duration, rate), index in groups.items():
+    for (duration, rate), index in _groups(items).items():
         prepared = {}
         for i in index:
             try:

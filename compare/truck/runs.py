@@ -27,7 +27,7 @@ from ..machine import Counts, Setting
 from ..registry import builtin_of
 from ..roads import CLASSES, check_seed
 from ..scenarios import Scenario, ScenarioError
-from .options import RIGS, SAMPLE_RATE
+from .options import RIGS, SAMPLE_RATE, TruckOptions
 
 TEMPLATE = "truck_rig_60kmh_passive"  # `run truck` without --scenario takes this scenario's tolerances
 
@@ -106,13 +106,12 @@ def simulate(
         )
         return result, truck.counts()
     full = full_truck(o.rig, setting, mjcf)
-    bump = {"height": o.bump_height, "length": o.bump_length, "speed": o.speed} if o.rig == "drive" else None
     result = full.simulate(
         inputs(scenario, mjcf),
         scenario.duration,
         control=o.control,
         sample_rate=scenario.sample_rate,
-        bump=bump,
+        bump=_bump(o),
         sink=sink,
         poses=poses,
     )
@@ -122,9 +121,13 @@ def simulate(
 def raw_full(scenario: Scenario, mjcf: Path | None = None) -> BareRun:
     """The full model's MuJoCo steps on ``scenario`` without its driver (``bondbench bench``'s yardstick)."""
     o = scenario.options
-    bump = {"height": o.bump_height, "length": o.bump_length, "speed": o.speed} if o.rig == "drive" else None
     return full_truck(o.rig, None, mjcf).bare_run(inputs(scenario, mjcf), scenario.duration, o.control,
-                                                  scenario.sample_rate, bump)  # fmt: skip
+                                                  scenario.sample_rate, _bump(o))  # fmt: skip
+
+
+def _bump(o: TruckOptions) -> dict[str, float] | None:
+    """The drive-over rig's bump (height m, length m, speed m/s) for the full truck; None on the vertical rig."""
+    return {"height": o.bump_height, "length": o.bump_length, "speed": o.speed} if o.rig == "drive" else None
 
 
 def model_file(mjcf: Path | None = None) -> Path:
