@@ -1,8 +1,9 @@
 """Running a sweep: chunks of variants in this process, in worker processes or on Dask; results per variant.
 
 Every variant is compared as ``validate`` compares (:func:`.comparison.compare`, the plausibility bands) and
-gives one row per signal. Rows are written to ``OUT/variants/<key>.json`` as each chunk finishes; ``key`` hashes
-the variant's inputs (base scenario, varied values, models, fast path) and the code version, so a rerun skips
+gives one row per signal, built column by column a chunk at a time (:mod:`.sweep_table`). A chunk's rows are
+written to ``OUT/variants/`` (one Arrow file) as it finishes, each variant's under its ``key``: a hash of the
+variant's inputs (base scenario, varied values, models, fast path) and the code version, so a rerun skips
 variants already done and recomputes those whose inputs or code changed. ``OUT/results.parquet`` and
 ``OUT/results.csv`` hold the table of every variant of the sweep.
 """
@@ -24,16 +25,16 @@ from pathlib import Path
 from bondbench.mjcf.errors import BondbenchError
 
 from .comparison import compare
-from .plausibility import findings, require_finite
+from .plausibility import findings
 from .registry import get
 from .results import Outcome
 from .sweep import MAX_VARIANTS, Sweep, Variant, load, scenario_of
 from .sweep_mjcf import Address, SweepError, edited_scene
+from .sweep_table import METRICS, WALL_COLUMNS, Block, columns, gather, peaks, store, stored_keys, table, write_results
 
 RUNNERS = ("dask", "processes", "local")
 SCHEDULER_TIMEOUT_S = 10.0  # s: a --scheduler that does not answer within this is an error
 CHUNK_MAX = 128  # variants per task at most (the batched kernel and rollout run a whole chunk in one call)
-WALL_COLUMNS = ("wall_reduced_s", "wall_fullbody_s")  # differ from run to run; every other column is exact
 
 
 @cache
@@ -92,11 +93,12 @@ def _timed(call: Callable[[], tuple]) -> tuple:
     return result, counts, time.perf_counter() - start
 
 
-def run_chunk(chunk: Chunk) -> list[tuple[int, list[dict]]]:
-    """Run every variant of ``chunk`` on the sweep's models; (variant index, rows) each, failures included."""
+def run_chunk(chunk: Chunk):
+    """Run every variant of ``chunk`` on the sweep's models; their rows, failures included, as one Arrow table
+    (:mod:`.sweep_table`), variant by variant in the chunk's order."""
     sweep = chunk.sweep
     machine = get(sweep.base.machine)
-    rows: dict[int, list[dict]] = {}
+    rows: dict[int, Block] = {}
     ready: list[tuple[Variant, object, Path | None]] = []
     for variant in chunk.variants:
         try:
@@ -104,7 +106,7 @@ def run_chunk(chunk: Chunk) -> list[tuple[int, list[dict]]]:
             mjcf = edited_scene(sweep.scene, edits, Path(chunk.scratch)) if edits else None
             ready.append((variant, scenario, mjcf))
         except BondbenchError as err:
-            rows[variant.index] = [_failed(sweep, variant, err)]
+            rows[variant.index] = _failed(sweep, variant, err)
     results: dict[int, dict[str, tuple]] = {v.index: {} for v, _, _ in ready}
     drawn = chunk.logs is not None  # poses are for a log's 3D view: no row reads them
     failed: dict[int, BondbenchError] = {}
@@ -131,29 +133,36 @@ def run_chunk(chunk: Chunk) -> list[tuple[int, list[dict]]]:
                 failed.setdefault(variant.index, err)
     for variant, scenario, mjcf in ready:
         if variant.index in failed:
-            rows[variant.index] = [_failed(sweep, variant, failed[variant.index])]
+            rows[variant.index] = _failed(sweep, variant, failed[variant.index])
             continue
         try:
             rows[variant.index] = _rows(sweep, variant, scenario, mjcf, results[variant.index], chunk.logs)
         except BondbenchError as err:
-            rows[variant.index] = [_failed(sweep, variant, err)]
-    return [(v.index, rows[v.index]) for v in chunk.variants]
+            rows[variant.index] = _failed(sweep, variant, err)
+    return table([rows[v.index] for v in chunk.variants], _columns(sweep))
+
+
+def _columns(sweep: Sweep) -> list[str]:
+    return columns([q.label for q in sweep.quantities], sweep.models)
 
 
 def _base_row(sweep: Sweep, variant: Variant) -> dict:
     return {"variant": variant.index, "key": variant_key(sweep, variant), **variant.values}
 
 
-def _failed(sweep: Sweep, variant: Variant, err: BondbenchError) -> dict:
-    return _base_row(sweep, variant) | {"status": "failed", "reason": " ".join(str(err).split()), "signal": ""}
+def _failed(sweep: Sweep, variant: Variant, err: BondbenchError) -> Block:
+    reason = " ".join(str(err).split())
+    return Block(1, _base_row(sweep, variant) | {"status": "failed", "reason": reason, "signal": ""})
 
 
-def _rows(sweep: Sweep, variant: Variant, scenario, mjcf, done: dict[str, tuple], logs: str | None) -> list[dict]:
+def _rows(sweep: Sweep, variant: Variant, scenario, mjcf, done: dict[str, tuple], logs: str | None) -> Block:
     """One row per signal: NRMSE and peaks (both models), the check where the scenario has one, wall times."""
     machine = get(scenario.machine)
     results = {name: r for name, (r, _, _) in done.items()}
-    for result in results.values():
-        require_finite(result, f"scenario {scenario.name}")
+    signals = [s for s in machine.signal_names if s != "t" and all(s in r.signals for r in results.values())]
+    each: dict[str, list | object] = {"signal": signals}
+    for name, result in results.items():  # a signal that is not finite fails the variant, before any check
+        each[f"peak_{name}"] = peaks(result, signals, f"scenario {scenario.name}")
     flags = [line for result in results.values() for line in findings(result, machine.plausibility)]
     outcome = Outcome(scenario, results, counts={n: c for n, (_, c, _) in done.items()}, mjcf=mjcf, flags=flags)
     if outcome.compared:
@@ -162,51 +171,27 @@ def _rows(sweep: Sweep, variant: Variant, scenario, mjcf, done: dict[str, tuple]
         from .harness import write_log
 
         write_log(outcome, Path(logs) / f"{variant_key(sweep, variant)}.mcap")
+    shared = _base_row(sweep, variant) | {"status": "ok", "reason": "; ".join(flags)}
+    shared |= {f"wall_{n}_s": done[n][2] if n in done else math.nan for n in ("reduced", "fullbody")}
+    if not (outcome.metrics or outcome.checks):
+        return Block(len(signals), shared | dict.fromkeys(METRICS, math.nan) | {"passed": None}, each)
     metrics = {m.signal: m for m in outcome.metrics}
     checks = {c.signal: c for c in outcome.checks}
-    walls = {f"wall_{n}_s": done[n][2] if n in done else math.nan for n in ("reduced", "fullbody")}
-    base = _base_row(sweep, variant) | {"status": "ok", "reason": "; ".join(flags)}
-    out = []
-    for signal in machine.signal_names:
-        if signal == "t" or not all(signal in r.signals for r in results.values()):
-            continue
-        row = base | {"signal": signal}
-        for name, result in results.items():
-            values = result.signals[signal]
-            row[f"peak_{name}"] = float(values[abs(values).argmax()])
-        m, c = metrics.get(signal), checks.get(signal)
-        row |= {
-            "nrmse": m.nrmse if m else math.nan,
-            "rmse": m.rmse if m else math.nan,
-            "peak_error": m.peak_error if m else math.nan,
-            "worst_t": m.worst_t if m else math.nan,
-            "tolerance": c.tolerance if c else math.nan,
-            "passed": (c.passed and not flags) if c else None,
-        }
-        out.append(row | walls)
-    return out
+    for field in METRICS[:-1]:
+        each[field] = [getattr(metrics[s], field) if s in metrics else math.nan for s in signals]
+    each["tolerance"] = [checks[s].tolerance if s in checks else math.nan for s in signals]
+    each["passed"] = [(checks[s].passed and not flags) if s in checks else None for s in signals]
+    return Block(len(signals), shared, each)
 
 
-# --- the store: one JSON file per variant --------------------------------------------------------------------
+# --- the store: one Arrow file per chunk --------------------------------------------------------------------
 def _store(out: Path) -> Path:
     return out / "variants"
 
 
 def done_keys(out: Path) -> set[str]:
     """Keys of the variants already written to ``out``."""
-    folder = _store(out)
-    return {p.stem for p in folder.glob("*.json")} if folder.is_dir() else set()
-
-
-def _write_rows(out: Path, key: str, rows: list[dict]) -> None:
-    path = _store(out) / f"{key}.json"
-    tmp = path.with_suffix(f".{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(rows), encoding="utf-8")
-    os.replace(tmp, path)
-
-
-def _read_rows(out: Path, key: str) -> list[dict]:
-    return json.loads((_store(out) / f"{key}.json").read_text(encoding="utf-8"))
+    return stored_keys(_store(out))
 
 
 def prepare_folder(out: Path) -> None:
@@ -337,8 +322,6 @@ def run_sweep(
     SweepError : too many variants without ``yes``, an unknown runner, a folder that is not a sweep's, a
         scheduler that does not answer.
     """
-    import pandas as pd
-
     if runner not in RUN:
         raise SweepError(f"runner {runner!r}: must be one of {', '.join(RUNNERS)}")
     if scheduler is not None and runner != "dask":
@@ -352,30 +335,31 @@ def run_sweep(
     (out / "sweep.json").write_text(json.dumps({"file": sweep.path, "variants": n, "code": code_version()}))
     keys = {v.index: variant_key(sweep, v) for v in sweep.variants}
     have = done_keys(out)
-    todo = [v for v in sweep.variants if keys[v.index] not in have]
+    todo, seen = [], set(have)
+    for v in sweep.variants:  # variants of equal values share one key: one of them runs, all get its rows
+        if keys[v.index] not in seen:
+            seen.add(keys[v.index])
+            todo.append(v)
     log_dir = out / "logs" if logs else None
     if log_dir:
         log_dir.mkdir(exist_ok=True)
     threads = 1 if runner != "local" else None
     chunks = list(_chunks(sweep, todo, workers, out / "mjcf", threads, log_dir))
     start, finished, last = time.perf_counter(), 0, 0.0
-    fresh: dict[int, list[dict]] = {}  # this run's rows, as written (Python scalars: equal to what is read back)
+    fresh = []  # this run's chunks, as stored
     if todo:
-        for results in RUN[runner](chunks, workers, scheduler):
-            for index, rows in results:
-                _write_rows(out, keys[index], rows)
-                fresh[index] = rows
-            finished += len(results)
+        for rows in RUN[runner](chunks, workers, scheduler):
+            finished += store(_store(out), rows)
+            fresh.append(rows)
             now = time.perf_counter() - start
             if progress and (now - last > 1.0 or finished == len(todo)):
                 left = now / finished * (len(todo) - finished)
                 print(f"sweep: {finished}/{len(todo)} variants ({n - len(todo)} done before), {now:.1f} s, about "
                       f"{left:.0f} s left", file=sys.stderr, flush=True)  # fmt: skip
                 last = now
-    rows = [row for v in sweep.variants for row in fresh.get(v.index) or _read_rows(out, keys[v.index])]
-    table = pd.DataFrame(rows)
-    table.to_parquet(out / "results.parquet", index=False)
-    table.to_csv(out / "results.csv", index=False)
+    rows = gather(fresh, _store(out), [(v.index, keys[v.index]) for v in sweep.variants], _columns(sweep))
+    write_results(rows, out)
+    table = rows.to_pandas()
     if plots:
         from .sweep_plots import summary_plots
 
