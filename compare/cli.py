@@ -81,12 +81,30 @@ def _variants() -> list[str]:
     return list(dict.fromkeys(v for m in machines().values() for v in m.variants))
 
 
-def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+def _add_sweep(sub) -> None:
+    """The ``sweep`` command and its options."""
+    sweep_p = sub.add_parser("sweep", help="run a sweep file: many variants of one scenario, a tidy results table")
+    sweep_p.add_argument("file", type=Path, help="sweep TOML file (format: README, Sweeps)")
+    sweep_p.add_argument("--out", type=Path, default=Path("sweep"), help="results folder (default sweep)")
+    sweep_p.add_argument("--runner", choices=["dask", "processes", "local"], default="dask",
+                         help="dask (default: a local cluster, or --scheduler's), processes, or local")  # fmt: skip
+    sweep_p.add_argument("--workers", type=int, help="worker processes (default: this machine's CPUs)")
+    sweep_p.add_argument("--scheduler", help="address of a running Dask scheduler, e.g. tcp://host:8786")
+    sweep_p.add_argument("--yes", action="store_true", help="run more than 1000 variants")
+    sweep_p.add_argument("--logs", action="store_true", help="write one MCAP log per variant (OUT/logs)")
+    sweep_p.add_argument("--no-plots", action="store_true", help="skip the summary plots")
+
+
+def build_parser(only: str | None = None, command: str | None = None) -> argparse.ArgumentParser:
     """The ``bondbench`` parser; ``only`` (a machine name): just ``run ONLY``, the one machine imported (a
-    ``run`` loads neither the other machines' models nor what the other commands need)."""
+    ``run`` loads neither the other machines' models nor what the other commands need); ``command="sweep"``: just
+    ``sweep``, no machine imported."""
     parser = _Parser(prog="bondbench", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"bondbench {_version()}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    if command == "sweep":
+        _add_sweep(sub)
+        return parser
 
     run_p = sub.add_parser("run", help="run one scenario on one or both models and write an MCAP log")
     machine_sub = run_p.add_subparsers(dest="machine", required=True, parser_class=_Parser, metavar="MACHINE")
@@ -149,16 +167,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     ren.add_argument("--size", default="480x270", metavar="WxH", help="frame size in pixels (default 480x270)")
     ren.add_argument("--seconds", type=float, help="render only the first SECONDS s of the run (default: all)")
     ren.add_argument("--mjcf", type=_existing, help="the scenario on your own MJCF (a scenario source only)")
-    sweep_p = sub.add_parser("sweep", help="run a sweep file: many variants of one scenario, a tidy results table")
-    sweep_p.add_argument("file", type=Path, help="sweep TOML file (format: README, Sweeps)")
-    sweep_p.add_argument("--out", type=Path, default=Path("sweep"), help="results folder (default sweep)")
-    sweep_p.add_argument("--runner", choices=["dask", "processes", "local"], default="dask",
-                         help="dask (default: a local cluster, or --scheduler's), processes, or local")  # fmt: skip
-    sweep_p.add_argument("--workers", type=int, help="worker processes (default: this machine's CPUs)")
-    sweep_p.add_argument("--scheduler", help="address of a running Dask scheduler, e.g. tcp://host:8786")
-    sweep_p.add_argument("--yes", action="store_true", help="run more than 1000 variants")
-    sweep_p.add_argument("--logs", action="store_true", help="write one MCAP log per variant (OUT/logs)")
-    sweep_p.add_argument("--no-plots", action="store_true", help="skip the summary plots")
+    _add_sweep(sub)
 
     drivable = [n for n, m in machines().items() if m.drive is not None]
     drive_p = sub.add_parser("drive", help="drive one model in real time from the keyboard or a script, recorded to "
@@ -416,6 +425,8 @@ def _parser_for(argv: list[str]) -> argparse.ArgumentParser:
             return build_parser(only=get(argv[1]).name)
         except BondbenchError:  # not a machine: the whole parser names the choices
             pass
+    if argv[:1] == ["sweep"]:  # the sweep file names its machine: the sweep imports that one alone
+        return build_parser(command="sweep")
     return build_parser()
 
 

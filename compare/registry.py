@@ -79,8 +79,22 @@ def builtin_of(machine: str) -> dict[str, Scenario]:
     return {s.name: s for path in own.scenario_files for s in load_file(path, {own.name: own})}
 
 
+def _own(name: str) -> Scenario | None:
+    """The built-in scenario ``name`` found among those of the machine its name begins with (``truck_...``: the
+    truck's, read with that machine alone), or None."""
+    packages = [i.name for i in pkgutil.iter_modules(package.__path__) if i.ispkg and name.startswith(f"{i.name}_")]
+    for machine in sorted(packages, key=len, reverse=True):
+        if _alone(machine) is not None and name in builtin_of(machine):
+            return builtin_of(machine)[name]
+    return None
+
+
 def resolve(name_or_path: str) -> list[Scenario]:
-    """A built-in scenario name, or the path of a scenario file (all its scenarios)."""
+    """A built-in scenario name, or the path of a scenario file (all its scenarios). A name that begins with its
+    machine's is looked up among that machine's scenarios first, importing no other machine."""
+    own = _own(name_or_path)
+    if own is not None:
+        return [own]
     known = builtin()
     if name_or_path in known:
         return [known[name_or_path]]
