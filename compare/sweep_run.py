@@ -159,7 +159,8 @@ def _rows(sweep: Sweep, variant: Variant, scenario, mjcf, done: dict[str, tuple]
     """One row per signal: NRMSE and peaks (both models), the check where the scenario has one, wall times."""
     machine = get(scenario.machine)
     results = {name: r for name, (r, _, _) in done.items()}
-    signals = [s for s in machine.signal_names if s != "t" and all(s in r.signals for r in results.values())]
+    common = set.intersection(*(set(r.signals) for r in results.values()))
+    signals = [s for s in machine.signal_names if s != "t" and s in common]
     each: dict[str, list | object] = {"signal": signals}
     for name, result in results.items():  # a signal that is not finite fails the variant, before any check
         each[f"peak_{name}"] = peaks(result, signals, f"scenario {scenario.name}")
