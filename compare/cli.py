@@ -20,8 +20,6 @@ import mujoco
 from bondbench.mjcf import MJCF_DIR
 from bondbench.mjcf.errors import BondbenchError
 
-from . import bench as bench_cmd
-from . import inspect as inspect_cmd
 from .formatting import pct
 from .harness import run
 from .outputs import check_output, check_report_folder, write_text
@@ -129,6 +127,9 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
         val.add_argument("--reduced", choices=_variants(), help="reduced model variant of the machines that have it "
                          "(default: each machine's own)")  # fmt: skip
 
+    from . import bench as bench_cmd  # noqa: PLC0415 - `run` (the parser above) loads neither bench nor inspect
+    from . import inspect as inspect_cmd  # noqa: PLC0415
+
     bench_cmd.add_parser(sub, _existing, _variants())
 
     scen = sub.add_parser("scenarios", help="list the built-in scenarios")
@@ -230,7 +231,15 @@ def cmd_bench(args: argparse.Namespace) -> int:
     chosen = args.machine or list(machines())
     if args.mjcf is not None and (len(chosen) != 1 or chosen[0] not in _swappable()):
         raise UsageError(f"--mjcf swaps one machine's model: use it with --machine ({', '.join(_swappable())})")
+    from . import bench as bench_cmd  # noqa: PLC0415 - imported by the command that needs it
+
     return bench_cmd.run(args)
+
+
+def cmd_inspect(args: argparse.Namespace) -> int:
+    from . import inspect as inspect_cmd  # noqa: PLC0415 - imported by the command that needs it
+
+    return inspect_cmd.run(args)
 
 
 def cmd_scenarios(args: argparse.Namespace) -> int:
@@ -370,7 +379,7 @@ COMMANDS = {
     "scenarios": cmd_scenarios,
     "check": cmd_check,
     "comfort": cmd_comfort,
-    "inspect": inspect_cmd.run,
+    "inspect": cmd_inspect,
     "render": cmd_render,
     "sweep": cmd_sweep,
     "drive": cmd_drive,

@@ -11,6 +11,8 @@ is v_lower - v_upper and its effort (the compression force) pushes the two apart
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from .bondgraph import BondGraph
@@ -106,19 +108,24 @@ def tyre(stiffness: float, damping: float, road_rate: str) -> BondGraph:
     return g
 
 
-def rk4_consistent_rate(t: np.ndarray, road: np.ndarray, rate: np.ndarray) -> np.ndarray:
-    """Road rate (m/s) at RK4 stage times ``t`` (step ends at even indices, midpoints at odd ones), with the
-    midpoint values chosen so that RK4's Simpson quadrature of the rate gives exactly the road height change
-    (m) over every step. For a smooth road this differs from the plain midpoint rate by O(dt^4); at the
-    half-sine bump's rate jumps it keeps the tyre's integrated road displacement exact instead of O(dt) off.
-    ``road`` and ``rate`` may hold several roads, one a row (the stage times along the last axis).
+def rk4_road_rates(t: np.ndarray, roads: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]) -> np.ndarray:
+    """Road rates (m/s) at RK4 stage times ``t`` (step ends at even indices, midpoints at odd ones) from
+    ``roads(times)`` -> (heights m, rates m/s), several roads one a row (the times along the last axis).
+
+    The midpoint values are chosen so that RK4's Simpson quadrature of the rate gives exactly the road height
+    change over every step: for a smooth road this differs from the plain midpoint rate by O(dt^4); at the
+    half-sine bump's rate jumps it keeps the tyre's integrated road displacement exact instead of O(dt) off. So
+    on such a grid ``roads`` is evaluated at the step ends only (half the stage times); elsewhere (a single
+    time, times not on a stage grid) it gives the rates at ``t`` as they are.
     """
-    road, rate = np.asarray(road, float), np.asarray(rate, float).copy()
-    if len(t) < 3:
-        return rate
+    t = np.asarray(t, float)
     mid = 0.5 * (t[:-1:2] + t[2::2])
-    if not (np.abs(t[1::2] - mid) <= 1e-8 + 1e-5 * np.abs(mid)).all():  # np.allclose's test, without its overhead
-        return rate
+    # np.allclose's test, without its overhead
+    if len(t) < 3 or len(t) % 2 == 0 or not (np.abs(t[1::2] - mid) <= 1e-8 + 1e-5 * np.abs(mid)).all():
+        return np.array(roads(t)[1], float)
+    road, rate = (np.asarray(v, float) for v in roads(t[::2]))
     h = t[2] - t[0]
-    rate[..., 1::2] = (6.0 * (road[..., 2::2] - road[..., :-1:2]) / h - rate[..., :-1:2] - rate[..., 2::2]) / 4.0
-    return rate
+    out = np.empty((*rate.shape[:-1], len(t)))
+    out[..., ::2] = rate
+    out[..., 1::2] = (6.0 * (road[..., 1:] - road[..., :-1]) / h - rate[..., :-1] - rate[..., 1:]) / 4.0
+    return out

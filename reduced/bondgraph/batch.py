@@ -69,12 +69,12 @@ def bonds(x, u, p, e, f):
 {run}
 
 @njit(cache=True, parallel=True)
-def run_batch(X0, U, P, dt, nsteps, sample_every, ctrl_every, A, B, C, D, Z0, meas, ref, drive, XS, YS, US, BAD,
-              STATUS):
+def run_batch(X0, U, P, dt, nsteps, sample_every, ctrl_every, A, B, C, D, Z0, meas, ref, drive, XS, YS, US, DXS,
+              BAD, STATUS):
     for v in prange(X0.shape[0]):
         x = X0[v].copy()
         STATUS[v] = run(x, U[v], P[v], dt, nsteps, sample_every, ctrl_every, A[v], B[v], C[v], D[v], Z0[v], meas,
-                        ref[v], drive, XS[v], YS[v], US[v], BAD[v])
+                        ref[v], drive, XS[v], YS[v], US[v], DXS[v], BAD[v])
 '''
 
 
@@ -221,13 +221,14 @@ def simulate_batch(
     XS = np.empty((n, n_samples + 1, nx))
     YS = np.empty((n, n_samples + 1, ny))
     US = np.empty((n, n_samples + 1, nu))
+    DXS = np.empty((n, n_samples + 1, nx))
     BAD = np.empty((n, nx))
     STATUS = np.full(n, -1, dtype=np.int64)
     previous = _threads(threads)
     try:
         start = time.perf_counter()
         fam.module.run_batch(X0, U, P, dt, nsteps, sample_every, ctrl_every, *mats, meas, ref, drive,
-                             XS, YS, US, BAD, STATUS)  # fmt: skip
+                             XS, YS, US, DXS, BAD, STATUS)  # fmt: skip
         wall = (time.perf_counter() - start) / n
     finally:
         _threads(previous)
@@ -244,7 +245,7 @@ def simulate_batch(
             ))  # fmt: skip
         else:
             out.append(Trajectory(t, XS[i], YS[i], US[i], wall, nsteps, 4 * nsteps, dt, s.state_names, s.outputs,
-                                  s.inputs))  # fmt: skip
+                                  s.inputs, DXS[i]))  # fmt: skip
     return out
 
 

@@ -97,7 +97,7 @@ def bonds(x, u, e, f):
 
 
 @njit(cache=True)
-def run(x, U, dt, nsteps, sample_every, ctrl_every, A, B, C, D, Z0, meas, ref, drive, X, Y, UR, bad):
+def run(x, U, dt, nsteps, sample_every, ctrl_every, A, B, C, D, Z0, meas, ref, drive, X, Y, UR, DX, bad):
     nx = x.shape[0]
     nu = U.shape[1]
     nz = A.shape[0]
@@ -126,12 +126,14 @@ def run(x, U, dt, nsteps, sample_every, ctrl_every, A, B, C, D, Z0, meas, ref, d
         if ctrl_every > 0 and n % ctrl_every == 0:
 '''
     + _control_law(12, "n == 0")
-    + """        if n % sample_every == 0:
+    + """        rhs(x, u, k1)
+        if n % sample_every == 0:
             r = n // sample_every
             outputs(x, u, y)
             X[r, :] = x
             Y[r, :] = y
             UR[r, :] = u
+            DX[r, :] = k1
         if n == nsteps:
             break
         for j in range(nu):
@@ -140,7 +142,6 @@ def run(x, U, dt, nsteps, sample_every, ctrl_every, A, B, C, D, Z0, meas, ref, d
         for j in range(nd):
             uh[drive[j]] = held[j]
             u1[drive[j]] = held[j]
-        rhs(x, u, k1)
         for i in range(nx):
             xt[i] = x[i] + h2 * k1[i]
         rhs(xt, uh, k2)
@@ -219,7 +220,8 @@ _MODULES: dict[str, ModuleType] = {}
 @dataclass
 class Trajectory:
     """Samples of a run: ``t`` (s), states ``x``, outputs ``y`` and inputs ``u`` (held values included), one row
-    per sample, with the names of their columns.
+    per sample, with the names of their columns; ``dx``: the state derivatives at the samples (the RHS at each
+    sample's x and u, as the compiled loop evaluated it; None if not recorded).
 
     Read a signal by name through ``states[name]``, ``outputs[name]``, ``inputs[name]`` or :meth:`signal`.
     """
@@ -235,6 +237,7 @@ class Trajectory:
     state_names: tuple[str, ...]
     output_names: tuple[str, ...]
     input_names: tuple[str, ...]
+    dx: np.ndarray | None = None
 
     @property
     def states(self) -> dict[str, np.ndarray]:
@@ -261,6 +264,22 @@ class Trajectory:
         return found[0]
 
 
+@dataclass(frozen=True)
+class _Plan:
+    """The static parts of :meth:`System.simulate` for one (duration, dt, sample rate, controller ``owner``): sample
+    and step counts, the RK4 stage times (read-only), the sample times, the driven inputs and the controller's
+    arrays for the compiled loop."""
+
+    owner: DiscreteController | None
+    n_samples: int
+    nsteps: int
+    sample_every: int
+    stage_t: np.ndarray
+    t: np.ndarray
+    driven: tuple[str, ...]
+    controller: tuple
+
+
 class System:
     """A compiled bond graph. ``states``/``inputs``/``outputs`` name the columns of x, u and y."""
 
@@ -279,6 +298,7 @@ class System:
         self._is_linear: bool | None = None
         self._no_controller: tuple | None = None  # what the compiled loop takes for "no controller" (advance)
         self._sizes: dict[str, int] | None = None
+        self._plans: dict[tuple, _Plan] = {}  # see _plan
         source = _TEMPLATE.format(name=graph.name, rhs=eq.rhs, out=eq.out, bonds=eq.bonds)
         self.source = source
         self._module = self._compile(source)
@@ -487,8 +507,10 @@ class System:
             if name not in values:
                 raise BondbenchError(f"{self.name}: input '{name}' is not given (given: {sorted(values)})")
             u[:, j] = values[name]  # broadcasts a scalar or a (len(t),) array
-        bad = ~np.isfinite(u)
-        if bad.any():
+        if not np.isfinite(u.sum()):  # one pass, no temporary; a finite sum means every value is (else look)
+            bad = ~np.isfinite(u)
+            if not bad.any():
+                return u  # the sum overflowed
             row, col = np.argwhere(bad)[0]
             raise BondbenchError(f"{self.name}: input '{self.inputs[col]}' is not finite at t = {t[row]:.6g} s")
         return u
@@ -526,23 +548,21 @@ class System:
         """
         duration, dt, sample_rate, controller = self._run_arguments(positional, duration, dt, step, sample_rate,
                                                                     controller)  # fmt: skip
-        sample_every = steps_per(1.0 / sample_rate, dt, f"{self.name}: sample period 1/{sample_rate:g} s")
-        n_samples = int(round(duration * sample_rate))
-        nsteps = n_samples * sample_every
-        stage_t = np.arange(2 * nsteps + 1) * (0.5 * dt)
-        driven = controller.drive if controller else ()
-        u_all = self.sample_inputs(inputs, stage_t, driven)
-        x = np.asarray(x0, float).copy()
+        plan = self._plan(duration, dt, sample_rate, controller)
+        n_samples, nsteps, sample_every = plan.n_samples, plan.nsteps, plan.sample_every
+        u_all = self.sample_inputs(inputs, plan.stage_t, plan.driven)
+        x = np.array(x0, float)
         self.check_timestep(dt, x, u_all[0])
-        ctrl_every, meas, drive, mats, ref = self._controller_arrays(controller, dt)
+        ctrl_every, meas, drive, mats, ref = plan.controller
         nx = len(self.states)
         xs = np.empty((n_samples + 1, nx))
         ys = np.empty((n_samples + 1, len(self.outputs)))
         us = np.empty((n_samples + 1, len(self.inputs)))
+        dxs = np.empty((n_samples + 1, nx))
         bad = np.empty(nx)
         start = time.perf_counter()
         status = self._module.run(x, u_all, dt, nsteps, sample_every, ctrl_every, *mats, meas, ref, drive,
-                                  xs, ys, us, bad)  # fmt: skip
+                                  xs, ys, us, dxs, bad)  # fmt: skip
         wall = time.perf_counter() - start
         if status >= 0:
             j = int(np.flatnonzero(~np.isfinite(bad))[0])
@@ -550,8 +570,26 @@ class System:
                 f"{self.name}: state '{self.state_names[j]}' became {bad[j]} at t = {status * dt:.6g} s "
                 f"(RK4 step {status}, dt = {dt:g} s)"
             )
-        t = np.arange(n_samples + 1) / sample_rate
-        return Trajectory(t, xs, ys, us, wall, nsteps, 4 * nsteps, dt, self.state_names, self.outputs, self.inputs)
+        return Trajectory(plan.t.copy(), xs, ys, us, wall, nsteps, 4 * nsteps, dt, self.state_names, self.outputs,
+                          self.inputs, dxs)  # fmt: skip
+
+    def _plan(self, duration: float, dt: float, sample_rate: float, controller: DiscreteController | None) -> _Plan:
+        """The run's static parts (its grid, stage times and controller arrays), made once per (duration, dt,
+        sample rate, controller)."""
+        key = (duration, dt, sample_rate, id(controller))
+        plan = self._plans.get(key)
+        if plan is None or plan.owner is not controller:
+            sample_every = steps_per(1.0 / sample_rate, dt, f"{self.name}: sample period 1/{sample_rate:g} s")
+            n_samples = int(round(duration * sample_rate))
+            nsteps = n_samples * sample_every
+            stage_t = np.arange(2 * nsteps + 1) * (0.5 * dt)
+            stage_t.flags.writeable = False  # handed to every run's input function
+            plan = _Plan(controller, n_samples, nsteps, sample_every, stage_t, np.arange(n_samples + 1) / sample_rate,
+                         controller.drive if controller else (), self._controller_arrays(controller, dt))  # fmt: skip
+            if len(self._plans) >= 64:  # a long sweep over durations or steps: keep the newest
+                self._plans.pop(next(iter(self._plans)))
+            self._plans[key] = plan
+        return plan
 
     def advance(self, x: np.ndarray, rows: np.ndarray, dt: float, nsteps: int, sample_every: int,
                 t0: float = 0.0) -> tuple[np.ndarray, np.ndarray, SimulationError | None]:  # fmt: skip
@@ -567,7 +605,7 @@ class System:
             self._no_controller = self._controller_arrays(None, dt)[1:]
         meas, drive, mats, ref = self._no_controller
         status = self._module.run(x, rows, dt, nsteps, sample_every, 0, *mats, meas, ref, drive, xs, ys,
-                                  np.empty((n, len(self.inputs))), bad)  # fmt: skip
+                                  np.empty((n, len(self.inputs))), np.empty_like(xs), bad)  # fmt: skip
         if status < 0:
             return xs, ys, None
         j = int(np.flatnonzero(~np.isfinite(bad))[0])

@@ -19,7 +19,7 @@ from bondbench.mjcf.quarter_car.names import INPUTS, SIGNALS
 from bondbench.mjcf.results import RunStats, SimResult, Sink
 
 from ..bondgraph import BondGraph, System, Trajectory
-from ..vehicle import rk4_consistent_rate
+from ..vehicle import rk4_road_rates
 from .params import QuarterCarParams
 
 DT = 0.5e-3  # s: RK4 step; the fastest pole (wheel hop, about 74 1/s) needs dt < 2.7/74 = 36 ms
@@ -94,9 +94,12 @@ class ReducedQuarterCar:
 
         actuator = self.params.actuator
 
+        def roads(times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            given = evaluate_inputs(inputs, times, INPUTS, "reduced quarter_car")
+            return given["road"], given["road_rate"]
+
         def system_inputs(t: np.ndarray) -> dict[str, np.ndarray]:
-            given = evaluate_inputs(inputs, t, INPUTS, "reduced quarter_car")
-            out = {"road_rate": rk4_consistent_rate(t, given["road"], given["road_rate"])}
+            out = {"road_rate": rk4_road_rates(t, roads)}
             if actuator is not None:
                 out[actuator.name] = np.zeros_like(t)  # passive unless a stepper holds the actuator's ctrl
             return out

@@ -25,7 +25,7 @@ from bondbench.mjcf.truck.control import ACTIVE, laws
 from bondbench.mjcf.truck.names import INPUTS, SIGNALS
 
 from ..bondgraph import BondGraph, DiscreteController, System, Trajectory, combine, pid
-from ..vehicle import point_mass, rigid_body_3dof, rk4_consistent_rate, spring_damper, suspension, tyre
+from ..vehicle import point_mass, rigid_body_3dof, rk4_road_rates, spring_damper, suspension, tyre
 from .params import BODIES, TruckParams
 
 MOMENTA = {"heave": "m", "roll": "J_wx", "pitch": "J_wy"}  # DOF -> its I element in rigid_body_3dof
@@ -143,16 +143,19 @@ class ReducedTruck:
         with RK4's quadrature of the road heights) and zero active forces (a controller or a held input drives
         them instead)."""
 
-        def system_inputs(t: np.ndarray) -> dict[str, np.ndarray]:
-            given = inputs(t)
+        def roads(times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # heights and rates, one row a wheel
+            given = inputs(times)
             missing = [n for n in INPUTS if n not in given]
             if missing:
                 raise BondbenchError(f"reduced truck: inputs lack {', '.join(missing)}")
+            rows = np.empty((2, len(WHEELS), len(times)))
+            for i, key in enumerate(("road", "road_rate")):
+                for j, w in enumerate(WHEELS):
+                    rows[i, j] = given[f"{key}_{w}"]  # broadcasts a scalar
+            return rows[0], rows[1]
 
-            def rows(key: str) -> np.ndarray:  # one row a wheel
-                return np.array([np.broadcast_to(np.asarray(given[f"{key}_{w}"], float), t.shape) for w in WHEELS])
-
-            rates = rk4_consistent_rate(t, rows("road"), rows("road_rate"))  # every wheel at once
+        def system_inputs(t: np.ndarray) -> dict[str, np.ndarray]:
+            rates = rk4_road_rates(t, roads)  # every wheel at once
             values = {f"road_rate_{w}": rate for w, rate in zip(WHEELS, rates, strict=True)}
             values.update({f"f_act_{w}": np.zeros_like(t) for w in ACTIVE})
             return values
@@ -197,9 +200,10 @@ class ReducedTruck:
         return SimResult("reduced", tr.t, signals, stats, self._poses(tr) if poses else {})
 
     def accelerations(self, tr: Trajectory) -> dict[str, np.ndarray]:
-        """Body accelerations ``<body>_<dof>_acc`` (m/s^2, rad/s^2) from the momentum derivatives at each sample,
-        and the point accelerations ``<point>_<axis>_acc`` (m/s^2) from them (module docstring)."""
-        dx = self.system.rhs_samples(tr.x, tr.u)
+        """Body accelerations ``<body>_<dof>_acc`` (m/s^2, rad/s^2) from the momentum derivatives at each sample
+        (those the compiled loop recorded, else the RHS at the samples), and the point accelerations
+        ``<point>_<axis>_acc`` (m/s^2) from them (module docstring)."""
+        dx = tr.dx if tr.dx is not None else self.system.rhs_samples(tr.x, tr.u)
         out: dict[str, np.ndarray] = {}
         for b in BODIES:
             body = self.params.bodies[b]
@@ -274,7 +278,7 @@ class TruckStepper:
         y = system.output_values(x, u)
         t = np.array([self.core.time])
         return Trajectory(t, x[None], y[None], u[None], 0.0, 0, 0, self.dt, system.state_names, system.outputs,
-                          system.inputs)  # fmt: skip
+                          system.inputs, system.rhs(x, u)[None])  # fmt: skip
 
     def signals(self) -> dict[str, float]:
         """Every signal of ``SIGNALS`` (units there) at the present time."""
