@@ -13,7 +13,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-from bondbench.fullbody.truck.rollout import simulate_many
 from bondbench.mjcf.errors import BondbenchError
 from bondbench.reduced.bondgraph.batch import simulate_batch
 from bondbench.reduced.truck.model import DT
@@ -59,6 +58,8 @@ def batch_reduced(items: Sequence[Item], threads: int | None = None, poses: bool
 def rollout_full(items: Sequence[Item], threads: int = 2, poses: bool = False) -> list:
     """The full truck on many variants (vertical rig: closed-loop rollout; drive-over: the driver, one by one);
     (SimResult without poses whatever ``poses`` asks, counts) or the error each."""
+    from bondbench.fullbody.truck.rollout import simulate_many  # noqa: PLC0415 - `run --model reduced` loads no full model
+
     out: list = [None] * len(items)
     for (duration, rate, control, rig), index in _groups(items).items():
         if rig != "vertical":

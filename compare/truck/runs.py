@@ -6,12 +6,10 @@ import argparse
 from dataclasses import replace
 from functools import cache
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import mujoco
 
-from bondbench.fullbody.bare import BareRun
-from bondbench.fullbody.truck import FullTruck
-from bondbench.fullbody.truck.model import SCENES
 from bondbench.mjcf import model_path
 from bondbench.mjcf.files import XmlIndex, compile_file
 from bondbench.mjcf.names import WHEELS, Inputs
@@ -29,6 +27,10 @@ from ..roads import CLASSES, check_seed
 from ..scenarios import Scenario, ScenarioError
 from .options import RIGS, SAMPLE_RATE, TruckOptions
 
+if TYPE_CHECKING:  # the full model loads only when it runs: `run --model reduced` never imports it
+    from bondbench.fullbody.bare import BareRun
+    from bondbench.fullbody.truck import FullTruck
+
 TEMPLATE = "truck_rig_60kmh_passive"  # `run truck` without --scenario takes this scenario's tolerances
 
 
@@ -43,12 +45,16 @@ def reduced_truck(mjcf: Path | None = None) -> ReducedTruck:
 
 @cache
 def full_truck(rig: str = "vertical", setting: Setting | None = None, mjcf: Path | None = None) -> FullTruck:
+    from bondbench.fullbody.truck import FullTruck  # noqa: PLC0415 - see TYPE_CHECKING above
+
     setting = setting or Setting()
     return FullTruck.from_mjcf(mjcf, rig=rig, integrator=setting.integrator, timestep=setting.timestep)
 
 
 def sweep_scene(scenario: Scenario) -> Path:
     """The scene a sweep edits for ``scenario``: its rig's (both models read every number from it)."""
+    from bondbench.fullbody.truck.model import SCENES  # noqa: PLC0415 - see TYPE_CHECKING above
+
     return model_path("truck", SCENES[scenario.options.rig])
 
 
