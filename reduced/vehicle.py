@@ -127,5 +127,11 @@ def rk4_road_rates(t: np.ndarray, roads: Callable[[np.ndarray], tuple[np.ndarray
     h = t[2] - t[0]
     out = np.empty((*rate.shape[:-1], len(t)))
     out[..., ::2] = rate
-    out[..., 1::2] = (6.0 * (road[..., 1:] - road[..., :-1]) / h - rate[..., :-1] - rate[..., 1:]) / 4.0
+    mid = out[..., 1::2]  # (6 (z1 - z0) / h - r0 - r1) / 4, in place (no temporaries)
+    np.subtract(road[..., 1:], road[..., :-1], out=mid)
+    mid *= 6.0
+    mid /= h
+    mid -= rate[..., :-1]
+    mid -= rate[..., 1:]
+    mid /= 4.0
     return out

@@ -13,6 +13,7 @@ the height of the point above the centre of mass (a_x = z*alpha_pitch, a_y = -z*
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -74,6 +75,7 @@ class ReducedTruck:
         self._out = {n: j for j, n in enumerate(self.system.outputs)}
         self._state = {n: j for j, n in enumerate(self.system.state_names)}
         self._controllers: dict[str, DiscreteController | None] = {}
+        self._cols: _Columns | None = None
 
     @classmethod
     def from_mjcf(cls, path: str | Path | None = None) -> ReducedTruck:
@@ -184,18 +186,15 @@ class ReducedTruck:
     def result(self, tr: Trajectory, dt: float, poses: bool = True) -> SimResult:
         """The signals and (if ``poses``) poses of a raw trajectory ``tr`` (see :meth:`simulate`); ``dt``: its RK4
         step (s)."""
+        c = self._columns()
         sig: dict[str, np.ndarray] = {"t": tr.t}
-        for b in BODIES:
-            for dof in ("heave", "roll", "pitch"):
-                sig[f"{b}_{dof}"] = tr.x[:, self._state[f"{b}.{dof}"]].copy()
-        for w in WHEELS:
-            for name, sub in (("susp", f"susp_{w}"), ("tyre", f"contact_{w}")):
-                defl = self._out[f"{sub}.defl"]
-                sig[f"{name}_defl_{w}"] = tr.y[:, defl] - self.y_eq[defl]
-            sig[f"susp_force_{w}"] = tr.y[:, self._out[f"susp_{w}.force"]].copy()
-            sig[f"tyre_load_{w}"] = tr.y[:, self._out[f"contact_{w}.force"]].copy()
+        sig.update(zip(c.states, np.take(tr.x.T, c.state_cols, axis=0), strict=True))  # one gather, rows contiguous
+        defl = np.take(tr.y.T, c.defl_cols, axis=0)
+        defl -= c.defl_eq
+        sig.update(zip(c.defls, defl, strict=True))
+        sig.update(zip(c.forces, np.take(tr.y.T, c.force_cols, axis=0), strict=True))
         sig.update(self.accelerations(tr))
-        signals = {n: sig[n] for n in names_of(SIGNALS)}
+        signals = {n: sig[n] for n in c.signals}
         stats = RunStats(tr.wall_time_s, tr.steps, tr.rhs_calls, "rk4", dt)
         return SimResult("reduced", tr.t, signals, stats, self._poses(tr) if poses else {})
 
@@ -203,12 +202,11 @@ class ReducedTruck:
         """Body accelerations ``<body>_<dof>_acc`` (m/s^2, rad/s^2) from the momentum derivatives at each sample
         (those the compiled loop recorded, else the RHS at the samples), and the point accelerations
         ``<point>_<axis>_acc`` (m/s^2) from them (module docstring)."""
+        c = self._columns()
         dx = tr.dx if tr.dx is not None else self.system.rhs_samples(tr.x, tr.u)
-        out: dict[str, np.ndarray] = {}
-        for b in BODIES:
-            body = self.params.bodies[b]
-            for dof, inertia in (("heave", body.mass), ("roll", body.jx), ("pitch", body.jy)):
-                out[f"{b}_{dof}_acc"] = dx[:, self._state[f"{b}.{MOMENTA[dof]}"]] / inertia
+        acc = np.take(dx.T, c.momentum_cols, axis=0)
+        acc /= c.inertia
+        out = dict(zip(c.accelerations, acc, strict=True))
         for name, point in self.params.points.items():
             x, y, z = point.offset
             heave, roll, pitch = (out[f"{point.body}_{dof}_acc"] for dof in MOMENTA)
@@ -216,6 +214,12 @@ class ReducedTruck:
             out[f"{name}_y_acc"] = -z * roll
             out[f"{name}_z_acc"] = heave + y * roll - x * pitch
         return out
+
+    def _columns(self) -> _Columns:
+        """Which columns of a trajectory each signal comes from (made once: the graph never changes)."""
+        if self._cols is None:
+            self._cols = _Columns.of(self)
+        return self._cols
 
     def _poses(self, tr: Trajectory) -> dict[str, np.ndarray]:
         poses = {}
@@ -234,6 +238,49 @@ class ReducedTruck:
                 pose[:, 3] = 1.0
             poses[name] = pose
         return poses
+
+
+@dataclass(frozen=True)
+class _Columns:
+    """The signals of :meth:`ReducedTruck.result` by kind, with the trajectory columns they come from: body states
+    (``x``), deflections (``y``, less their static values ``defl_eq``, a column vector), forces (``y``), body
+    accelerations (momentum derivatives over ``inertia``, a column vector); ``signals``: SIGNALS' names."""
+
+    states: tuple[str, ...]
+    state_cols: np.ndarray
+    defls: tuple[str, ...]
+    defl_cols: np.ndarray
+    defl_eq: np.ndarray
+    forces: tuple[str, ...]
+    force_cols: np.ndarray
+    accelerations: tuple[str, ...]
+    momentum_cols: np.ndarray
+    inertia: np.ndarray
+    signals: tuple[str, ...]
+
+    @classmethod
+    def of(cls, truck: ReducedTruck) -> _Columns:
+        state, out = truck._state, truck._out
+        bodies = [(b, dof) for b in BODIES for dof in MOMENTA]
+        defls = [(f"{name}_defl_{w}", out[f"{sub}.defl"]) for w in WHEELS
+                 for name, sub in (("susp", f"susp_{w}"), ("tyre", f"contact_{w}"))]  # fmt: skip
+        forces = [(f"{key}_{w}", out[f"{sub}_{w}.force"]) for w in WHEELS
+                  for key, sub in (("susp_force", "susp"), ("tyre_load", "contact"))]  # fmt: skip
+        inertia = {"heave": "mass", "roll": "jx", "pitch": "jy"}
+        defl_cols = np.array([j for _, j in defls])
+        return cls(
+            tuple(f"{b}_{dof}" for b, dof in bodies),
+            np.array([state[f"{b}.{dof}"] for b, dof in bodies]),
+            tuple(n for n, _ in defls),
+            defl_cols,
+            truck.y_eq[defl_cols][:, None],
+            tuple(n for n, _ in forces),
+            np.array([j for _, j in forces]),
+            tuple(f"{b}_{dof}_acc" for b, dof in bodies),
+            np.array([state[f"{b}.{MOMENTA[dof]}"] for b, dof in bodies]),
+            np.array([[getattr(truck.params.bodies[b], inertia[dof])] for b, dof in bodies]),
+            tuple(names_of(SIGNALS)),
+        )
 
 
 ACTUATORS: dict[str, str] = {f"susp_act_{w}": f"f_act_{w}" for w in ACTIVE}  # MJCF actuator -> bond-graph input
