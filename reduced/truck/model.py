@@ -188,11 +188,11 @@ class ReducedTruck:
         step (s)."""
         c = self._columns()
         sig: dict[str, np.ndarray] = {"t": tr.t}
-        sig.update(zip(c.states, np.take(tr.x.T, c.state_cols, axis=0), strict=True))  # one gather, rows contiguous
-        defl = np.take(tr.y.T, c.defl_cols, axis=0)
+        sig.update(zip(c.states, tr.x.T[c.state_cols], strict=True))  # one gather, rows contiguous
+        defl = tr.y.T[c.defl_cols]
         defl -= c.defl_eq
         sig.update(zip(c.defls, defl, strict=True))
-        sig.update(zip(c.forces, np.take(tr.y.T, c.force_cols, axis=0), strict=True))
+        sig.update(zip(c.forces, tr.y.T[c.force_cols], strict=True))
         sig.update(self.accelerations(tr))
         signals = {n: sig[n] for n in c.signals}
         stats = RunStats(tr.wall_time_s, tr.steps, tr.rhs_calls, "rk4", dt)
@@ -204,7 +204,7 @@ class ReducedTruck:
         ``<point>_<axis>_acc`` (m/s^2) from them (module docstring)."""
         c = self._columns()
         dx = tr.dx if tr.dx is not None else self.system.rhs_samples(tr.x, tr.u)
-        acc = np.take(dx.T, c.momentum_cols, axis=0)
+        acc = dx.T[c.momentum_cols]
         acc /= c.inertia
         out = dict(zip(c.accelerations, acc, strict=True))
         for name, point in self.params.points.items():
