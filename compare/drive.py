@@ -3,13 +3,21 @@ tick, with the operator's commands from the keyboard or a script (:mod:`.drive_i
 as it goes (:mod:`.mcaplog`: ``/<model>/signals``, ``/inputs`` = the held commands, ``/tf``, ``/scene``,
 ``/metrics``) and shown live (:mod:`.live`). What a machine offers is its :class:`~.drive_spec.DriveSpec`.
 
-Pacing: tick k starts at t0 + k P (P the stepper's period); the loop sleeps until then, reads the input, steps
-once and, every sample, reads the signals (the machine's default sample rate) and poses (:data:`TF_RATE_HZ`) and
-hands them to the recorder thread, which writes the log in slices of :data:`SLICE_SECONDS` and publishes the live
-view every :data:`PUBLISH_SECONDS`. A tick's latency is the time from its start to the end of its work; a tick
+Pacing: tick k starts at t0 + k P (P the stepper's period); the loop sleeps until shortly before then and spins
+the rest (:func:`sleep_until`), reads the input and steps once; then, every sample, it reads the signals (the
+machine's default sample rate) and poses (:data:`TF_RATE_HZ`) and hands them to the recorder thread, which writes
+the log in slices of :data:`SLICE_SECONDS` and publishes the live view every :data:`PUBLISH_SECONDS`. A tick's
+step latency is the time from its start to the end of its step (the model's state at the tick's end is ready);
+its work latency adds reading the sample out for the log and view, which the tick does in its slack: a read
+that runs past the next tick's start makes that tick start late, and so counts in its step latency. A tick
 whose work ends after its deadline (one period after its start) is an overrun; the next tick then starts at
 once and the schedule moves with it: simulated time falls behind the wall clock by the overrun (``behind_s`` in
 the metrics) instead of the ticks after it running back to back to catch up.
+
+The loop asks the operating system for a real-time priority for its own thread (Linux SCHED_FIFO, where the
+user may; the recorder thread keeps the normal one), freezes the objects made before the clock starts out of the
+garbage collector's way, and hands the interpreter to the recorder thread in slices of at most
+:data:`SWITCH_SHARE` of a period. What it got is in the metrics (``drive.scheduling``).
 """
 
 from __future__ import annotations
@@ -17,7 +25,9 @@ from __future__ import annotations
 import array
 import collections
 import ctypes
+import gc
 import json
+import os
 import signal
 import sys
 import threading
@@ -44,6 +54,9 @@ from .registry import builtin
 SLICE_SECONDS = 1.0  # s of simulated time per slice written to the log (what a killed session loses at most)
 PUBLISH_SECONDS = 0.02  # s of wall time between live-view updates
 SHOW_SECONDS = 0.1  # s of wall time between status lines
+SWITCH_SHARE = 0.02  # the interpreter's switch interval during a session, as a share of the period
+REALTIME_PRIORITY = 10  # SCHED_FIFO priority asked for the pacing thread (1-99; low: above every normal thread)
+SPIN_SECONDS = 3e-4  # s before a tick's start that the loop stops sleeping and spins (see sleep_until)
 BUDGET = 0.2  # the latency target: p99 under this share of the period, and no overrun
 
 
@@ -53,8 +66,9 @@ class DriveError(BondbenchError):
 
 @dataclass(frozen=True)
 class Latency:
-    """Step latency of a session: ``n`` ticks of ``period`` s; median, p99 and max latency (s) from a tick's start
-    to the end of its work; ``overruns``, ticks that ended after their deadline (one period after the start)."""
+    """Latency of a session's ticks: ``n`` ticks of ``period`` s; median, p99 and max latency (s) from a tick's
+    start to the end of its step (or of whatever it measures, see :meth:`of`); ``overruns``, ticks whose work
+    ended after their deadline (one period after the start)."""
 
     period: float
     n: int
@@ -64,12 +78,15 @@ class Latency:
     overruns: int
 
     @classmethod
-    def of(cls, latencies: np.ndarray, period: float) -> Latency:
+    def of(cls, latencies: np.ndarray, period: float, work: np.ndarray | None = None) -> Latency:
+        """The statistics of ``latencies`` (s); overruns counted on ``work`` (s, each tick's whole work; default
+        the latencies themselves)."""
         late = np.asarray(latencies, dtype=float)
         if late.size == 0:
             return cls(period, 0, 0.0, 0.0, 0.0, 0)
+        done = late if work is None else np.asarray(work, dtype=float)
         median, p99 = np.percentile(late, [50, 99])
-        return cls(period, int(late.size), float(median), float(p99), float(late.max()), int((late > period).sum()))
+        return cls(period, int(late.size), float(median), float(p99), float(late.max()), int((done > period).sum()))
 
     @property
     def on_target(self) -> bool:
@@ -119,11 +136,34 @@ def fewer_timer_slack() -> None:
             pass
 
 
+def realtime_priority() -> str:
+    """Ask for SCHED_FIFO at :data:`REALTIME_PRIORITY` for the calling thread (Linux); what it got, in words."""
+    if not hasattr(os, "sched_setscheduler"):
+        return "normal (no real-time scheduling on this system)"
+    try:
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(REALTIME_PRIORITY))
+    except (OSError, AttributeError):
+        return "normal (not permitted to ask for a real-time priority)"
+    return f"SCHED_FIFO priority {REALTIME_PRIORITY} (the pacing thread)"
+
+
+def normal_priority() -> None:
+    """The calling thread back to the normal scheduling policy."""
+    if hasattr(os, "sched_setscheduler"):
+        try:
+            os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+        except OSError:
+            pass
+
+
 def sleep_until(target: float) -> None:
-    """Sleep until ``time.perf_counter()`` reaches ``target`` (s)."""
-    delay = target - time.perf_counter()
+    """Wait until ``time.perf_counter()`` reaches ``target`` (s): asleep until :data:`SPIN_SECONDS` before it,
+    then spinning, so that the tick wakes on time and its work finds the core awake and its caches warm."""
+    delay = target - time.perf_counter() - SPIN_SECONDS
     if delay > 0:
         time.sleep(delay)
+    while time.perf_counter() < target:
+        pass
 
 
 class Recorder:
@@ -256,13 +296,16 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
         now = stepper.poses() if poses else None
         return Sample(stepper.time, stepper.signals(), dict(commands), {b: now[b] for b in drawn} if now else None)
 
-    latencies, wakes = array.array("d"), array.array("d")  # s: each tick's latency, and how late it woke
+    # s, tick by tick: the step's latency, the whole work's (the sample read out too), how late the tick woke
+    latencies, works, wakes = array.array("d"), array.array("d"), array.array("d")
     status, error, failure = "complete", "", None
     show_every = max(1, round(SHOW_SECONDS / period))
     slowest = behind = 0.0
     previous_interval = sys.getswitchinterval()
-    sys.setswitchinterval(min(previous_interval, period / 10))  # the loop gets the interpreter back within 10% of P
+    sys.setswitchinterval(min(previous_interval, SWITCH_SHARE * period))  # the loop gets the interpreter back soon
     fewer_timer_slack()
+    scheduling = realtime_priority()
+    gc.freeze()  # what was built before the clock starts is never traversed again
     began = time.perf_counter()
     start = began + period
     k = 0
@@ -280,12 +323,14 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
                 break
             stepper.step(action, 1)
             k += 1
+            stepped = time.perf_counter() - target
             if k % session.sample_every == 0:
                 recorder.put(sample(k % session.pose_every == 0))
                 if recorder.error is not None:
                     raise recorder.error
             late = time.perf_counter() - target
-            latencies.append(late)
+            latencies.append(stepped)
+            works.append(late)
             wakes.append(woke)
             if late > period:  # the next tick's start has passed: the schedule moves (module docstring)
                 start, behind = start + late - period, behind + late - period
@@ -300,6 +345,8 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
     finally:
         previous_sigint = signal.signal(signal.SIGINT, signal.SIG_IGN)  # the log is closed whatever is pressed now
         sys.setswitchinterval(previous_interval)
+        normal_priority()
+        gc.unfreeze()
         wall = time.perf_counter() - began
         try:
             source.close()
@@ -308,13 +355,18 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
             recorder.close()
         except BondbenchError as err:
             status, error, failure = "aborted", f"at t = {stepper.time:.3f} s: {err}", failure or err
-        latency = Latency.of(np.frombuffer(latencies, dtype=float), period)
+        stepped = np.frombuffer(latencies, dtype=float)
+        work = np.frombuffer(works, dtype=float)
+        latency = Latency.of(stepped, period, work)
         metrics = {
             "drive": {"machine": machine.name, "model": session.model_name, "status": status, "input": source_name,
                       "duration_s": stepper.time, "wall_s": wall, "behind_s": behind, "period_s": period,
-                      "rate_hz": 1.0 / period},
+                      "rate_hz": 1.0 / period, "scheduling": scheduling},
             "latency": {**asdict(latency), "budget": BUDGET, "on_target": latency.on_target,
-                        "unit": "s (latencies from a tick's start to the end of its work)"},
+                        "unit": "s (latencies from a tick's start to the end of its step; overruns: ticks whose work "
+                                "ended after their deadline)"},
+            "work": {**asdict(Latency.of(work, period)),
+                     "unit": "s (from a tick's start to the end of its work: the step and reading the sample out)"},
             "wake": {**asdict(Latency.of(np.frombuffer(wakes, dtype=float), period)),
                      "unit": "s (how late each tick woke: the operating system's share of its latency)"},
         }  # fmt: skip
@@ -328,4 +380,4 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
         signal.signal(signal.SIGINT, previous_sigint)
     if failure is not None:
         raise DriveError(f"drive {machine.name} ({session.model_name}) stopped {error}") from None
-    return Outcome(status, stepper.time, wall, latency, out, error, metrics, np.frombuffer(latencies, dtype=float))
+    return Outcome(status, stepper.time, wall, latency, out, error, metrics, stepped)

@@ -80,12 +80,15 @@ def bench(args: argparse.Namespace) -> int:
         for name in chosen:
             for model in ("reduced", "fullbody"):
                 outcome = session(name, model, seconds, Path(tmp))
-                latency, wake = outcome.latency, outcome.metrics["wake"]
+                latency, wake, work = outcome.latency, outcome.metrics["wake"], outcome.metrics["work"]
                 verdict = "on target" if latency.on_target else f"OFF target (p99 < {100 * BUDGET:.0f}%, no overrun)"
                 print(f"{name} {model} at {1 / latency.period:g} Hz: {latency.text()} - {verdict}", flush=True)
                 print(f"  of which waking up late: median {1e3 * wake['median']:.3f} ms, p99 {1e3 * wake['p99']:.3f} "
                       f"ms, max {1e3 * wake['max']:.3f} ms; {outcome.metrics['drive']['behind_s']:.2f} s behind the "
                       "wall clock at the end", flush=True)  # fmt: skip
+                print(f"  with the sample read out after the step: p99 {1e3 * work['p99']:.3f} ms, max "
+                      f"{1e3 * work['max']:.3f} ms; scheduling: {outcome.metrics['drive']['scheduling']}",
+                      flush=True)  # fmt: skip
             for task, costs in env_step_costs(name).items():
                 mark = "under" if np.median(costs) < ENV_TARGET else "OVER"
                 print(f"{name}/{task} reduced env.step: {1e6 * np.median(costs):.1f} us (median of {REPEATS} repeats, "

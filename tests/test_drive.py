@@ -51,6 +51,10 @@ def test_latency_statistics_of_known_latencies():
     assert stats.median == pytest.approx(0.3 * period) and stats.max == pytest.approx(2.5 * period)
     assert stats.p99 == pytest.approx(np.percentile(late, 99)) and not stats.on_target
     assert drive.Latency.of(np.full(5, 0.1 * period), period).on_target
+    # overruns are counted on each tick's whole work (its step and the sample read out after it)
+    work = late + np.array([0, 0, 0, 0.7, 0, 0, 0, 0, 0, 0]) * period
+    split = drive.Latency.of(late, period, work)
+    assert split.overruns == 3 and split.median == stats.median and split.max == stats.max
 
 
 def _loader_moved(signals: dict[str, np.ndarray]) -> None:
@@ -111,6 +115,9 @@ def test_scripted_session_log_matches_an_unpaced_replay(machine, model, period, 
     latency = metrics["latency"]
     assert latency["n"] == ticks and latency["period"] == pytest.approx(period)
     assert 0 < latency["median"] <= latency["p99"] <= latency["max"] and 0 <= latency["overruns"] <= ticks
+    work = metrics["work"]  # each tick's step and then its sample read out: never shorter than the step
+    assert work["n"] == ticks and work["median"] >= latency["median"] and work["max"] >= latency["max"]
+    assert work["overruns"] == latency["overruns"] and metrics["drive"]["scheduling"]
     signals, inputs = log.signals(model), log.table("/inputs")
     rate = get(machine).default_sample_rate
     np.testing.assert_allclose(signals["t"], np.arange(round(1.2 * rate) + 1) / rate, atol=1e-12)
