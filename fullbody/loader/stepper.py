@@ -9,6 +9,7 @@ switched off at the first step the law releases it. Signals and poses are read b
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -21,6 +22,19 @@ from bondbench.mjcf.results import RunStats
 from bondbench.mjcf.timing import steps_per
 
 from .model import FullLoader, _Recorder
+
+MAX_PERIODS = 64  # the most periods one plan of controls covers
+
+
+@dataclass
+class _Plan:
+    """Controls planned ahead: actuator controls (a row a MuJoCo step), whether the payload is held, and the
+    articulation request (rad) at each step; ``next``, the row the next step takes."""
+
+    ctrl: np.ndarray
+    held: np.ndarray
+    artic: np.ndarray
+    next: int = 0
 
 
 class FullLoaderStepper:
@@ -57,6 +71,9 @@ class FullLoaderStepper:
         self._released = False
         self._k = 0
         self._now: tuple[dict, dict] | None = None
+        self._plan: _Plan | None = None
+        self._periods = 0  # periods in the last plan
+        self._changed = False  # a lever changed since the last plan
 
     @property
     def time(self) -> float:
@@ -70,25 +87,40 @@ class FullLoaderStepper:
                 raise BondbenchError(f"full loader: no lever {name!r} (levers: {', '.join(INPUTS)})")
             if not math.isfinite(value):
                 raise BondbenchError(f"full loader: lever {name!r} is not finite ({value})")
-            self._levers[name] = float(value)
-        ld, m, d = self.loader, self.model, self.data
-        u = {k: np.full(self.steps, v) for k, v in self._levers.items()}
-        if self._released:
-            u["unload"][:] = 1.0  # a released payload stays released
+            if float(value) != self._levers[name]:
+                self._levers[name] = float(value)
+                self._changed = True
+        m, d, origin, hold = self.model, self.data, self.loader.origin, self.loader._hold
         for _ in range(int(n)):
-            cmd = operate(ld.op, u, self.dt, artic0=self._request)
-            self._request = float(cmd.artic[-1])
-            ctrl = ld._controls(cmd, u["speed"], self._radius)
-            for k in range(self.steps):
-                if not self._released and not cmd.held[k]:
-                    d.eq_active[ld._hold] = 0
+            plan = self._plan
+            if self._changed or plan is None or plan.next + self.steps > len(plan.held):
+                plan = self._replan()
+            for j in range(plan.next, plan.next + self.steps):
+                if not self._released and not plan.held[j]:
+                    d.eq_active[hold] = 0
                     self._released = True
-                d.ctrl[:] = ctrl[k]
-                step(m, d, 1, ld.origin)
-            if self._released:
-                u["unload"][:] = 1.0
+                d.ctrl[:] = plan.ctrl[j]
+                step(m, d, 1, origin)
+            plan.next += self.steps
             self._k += 1
         self._now = None
+
+    def _replan(self) -> _Plan:
+        """The controls of the periods ahead with the levers held: one period after a lever change, then twice as
+        many each time up to :data:`MAX_PERIODS` (the operator law is a causal recursion, so a plan of many
+        periods gives each step the controls that period by period would); the request carried on."""
+        last = self._plan
+        if last is not None and last.next > 0:
+            self._request = float(last.artic[last.next - 1])
+        self._periods = 1 if last is None or self._changed else min(2 * self._periods, MAX_PERIODS)
+        self._changed = False
+        ld, size = self.loader, self._periods * self.steps
+        u = {k: np.full(size, v) for k, v in self._levers.items()}
+        if self._released:
+            u["unload"][:] = 1.0  # a released payload stays released
+        cmd = operate(ld.op, u, self.dt, artic0=self._request)
+        self._plan = _Plan(ld._controls(cmd, u["speed"], self._radius), cmd.held, cmd.artic)
+        return self._plan
 
     def _read(self) -> tuple[dict, dict]:
         """Signals and poses at the present time (read once per period)."""
