@@ -1,18 +1,31 @@
 """The full truck's discrete rear-suspension controllers, stepped beside MuJoCo: the law of
-:mod:`bondbench.mjcf.truck.control` (P and PID, zero-order hold) evaluated one sample at a time."""
+:mod:`bondbench.mjcf.truck.control` (P and PID, zero-order hold) evaluated one sample at a time.
+
+:func:`law` is the one statement of it: interpreted here for the step interface and the sweeps' rollout, and
+compiled into the driver's stepping loop (:mod:`bondbench.fullbody.truck.loop`), bit for bit the same arithmetic.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from bondbench.mjcf.truck.control import Gains, laws
 
 
-@dataclass
-class _Loop:
-    kind: str
-    integral: float = 0.0
-    previous: float | None = None
+def law(pid: bool, kp: float, ki: float, kd: float, ts: float, deflection: float, state) -> float:
+    """Active force f_k (N, compression +) from the deflection y_k (m, compression +) of a P (``pid`` False: kp
+    only) or PID controller with sample period ``ts`` (s); ``state`` ``[I_{k-1}, e_{k-1}, 1 once e_{k-1}
+    exists]`` (a list or an array row) is updated in place."""
+    error = -deflection
+    if not pid:
+        return -kp * error
+    state[0] += error * ts
+    derivative = 0.0 if state[2] == 0.0 else (error - state[1]) / ts
+    state[1] = error
+    state[2] = 1.0
+    return -(kp * error + ki * state[0] + kd * derivative)
 
 
 @dataclass
@@ -21,18 +34,21 @@ class RearControl:
 
     gains: Gains
     mode: str
-    loops: dict[str, _Loop] = field(init=False)
+    loops: dict[str, str] = field(init=False)  # wheel -> controller kind ("p" or "pid")
+    _state: dict[str, list[float]] = field(init=False)
 
     def __post_init__(self) -> None:
-        self.loops = {wheel: _Loop(kind) for wheel, kind in laws(self.mode, "full truck").items()}
+        self.loops = dict(laws(self.mode, "full truck"))
+        self._state = {wheel: [0.0, 0.0, 0.0] for wheel in self.loops}
 
     def force(self, wheel: str, deflection: float) -> float:
         """Active force f_k (N, compression +) on ``wheel`` from its deflection y_k (m, compression +)."""
-        loop, g = self.loops[wheel], self.gains
-        error = -deflection
-        if loop.kind == "p":
-            return -g.p_kp * error
-        loop.integral += error * g.ts
-        derivative = 0.0 if loop.previous is None else (error - loop.previous) / g.ts
-        loop.previous = error
-        return -(g.pid_kp * error + g.pid_ki * loop.integral + g.pid_kd * derivative)
+        kind = self.loops[wheel]
+        return law(kind == "pid", *self.gains.of(kind), self.gains.ts, deflection, self._state[wheel])
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """A fresh run's controllers for a compiled loop, one row per wheel of :attr:`loops`: PID flags,
+        gains (kp, ki, kd) and the cleared states."""
+        kinds = list(self.loops.values())
+        gains = np.array([self.gains.of(k) for k in kinds], dtype=float).reshape(len(kinds), 3)
+        return np.array([k == "pid" for k in kinds], dtype=bool), gains, np.zeros((len(kinds), 3))

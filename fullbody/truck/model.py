@@ -21,8 +21,10 @@ import mujoco
 import numpy as np
 
 from bondbench.fullbody.bare import BareRun
+from bondbench.fullbody.capi import address
 from bondbench.fullbody.engine import apply_setting, check, integrator_name, load_spec, step
 from bondbench.fullbody.statics import static_equilibrium
+from bondbench.fullbody.truck import loop
 from bondbench.fullbody.truck.control import RearControl
 from bondbench.fullbody.truck.scene import Bump, build_drive, build_rig
 from bondbench.mjcf import model_path
@@ -343,80 +345,45 @@ class FullTruck:
     def _run(self, scene: _Scene, plan: _Plan, drive: _RoadDrive, ctrl: RearControl, record: _Record,
              emit: Callable[[int, int, float], None] | None = None) -> float:  # fmt: skip
         """Step ``scene`` through ``plan`` with the road driven kinematically and the controllers sampled into
-        ``record``; ``emit(start, stop, wall)`` (if given) is called once samples ``start:stop`` of a streamed
-        part are recorded. Returns the wall time (s) of the stepping loop (emitting excluded)."""
+        ``record`` (the compiled loop of :mod:`bondbench.fullbody.truck.loop`); ``emit(start, stop, wall)`` (if
+        given) is called once samples ``start:stop`` of a streamed part are recorded. Returns the wall time (s)
+        of the stepping loop (emitting excluded)."""
         model, layout = scene.model, scene.layout
         data = mujoco.MjData(model)
         data.qpos[:] = scene.qpos_eq
         data.time = plan.t_chunk[0]
         ends = {stop - 1: start for start, stop in stream_parts(plan.n_out + 1, plan.sample_rate)}
-        spent = 0.0
-        susp_eq = {w: scene.length_eq[layout.susp[w]] for w in ctrl.loops}
-        name = f"{self.origin.name} ({self.rig})"
+        stop = np.zeros(plan.n_out + 1, dtype=bool)  # samples after which the kernel returns: parts' ends, the last
+        stop[list(ends) if emit is not None else -1] = True
         rk4 = model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
-        chunk, n_chunks, n_pre, out_every, ctrl_every = (
-            plan.chunk,
-            plan.n_chunks,
-            plan.n_pre,
-            plan.out_every,
-            plan.ctrl_every,
-        )
-        road_q, road_d, sites = _span(layout.road_qpos), _span(layout.road_dof), list(layout.point.values())
-        loops = [(layout.actuator[w], layout.susp[w], susp_eq[w], w) for w in ctrl.loops]
-        force, mj_step, mj_step1, mj_step2 = ctrl.force, mujoco.mj_step, mujoco.mj_step1, mujoco.mj_step2
-        warnings, count = data.warning.number, np.count_nonzero
+        grid = (plan.n_chunks, plan.n_pre, plan.chunk, plan.out_every, plan.ctrl_every, rk4)
+        road = (layout.road_qpos, layout.road_dof, drive.q, drive.v, drive.f)
+        warnings = data.warning.number
+        views = (data.qpos, data.qvel, data.qacc, data.qfrc_applied, data.ctrl, data.ten_length, data.ten_velocity,
+                 data.qfrc_constraint, warnings, model.opt.gravity)  # fmt: skip
+        wheels = list(ctrl.loops)
+        pid, gains, states = ctrl.arrays()
+        control = (np.array([layout.actuator[w] for w in wheels], dtype=np.int64),
+                   np.array([layout.susp[w] for w in wheels], dtype=np.int64),
+                   np.array([scene.length_eq[layout.susp[w]] for w in wheels], dtype=float), pid, gains, ctrl.gains.ts,
+                   states)  # fmt: skip
+        rec = (record.time, record.qpos, record.qvel, record.qacc, record.length, record.velocity, record.ctrl,
+               record.constraint, record.point, record.point_taken)  # fmt: skip
+        sites = np.array(list(layout.point.values()), dtype=np.int32)
+        name = f"{self.origin.name} ({self.rig})"
+        m, d = address(model), address(data)
+        spent, k = 0.0, 0
         start = time.perf_counter()
-        qpos, qvel, qfrc, ten_length, ctrl_in = data.qpos, data.qvel, data.qfrc_applied, data.ten_length, data.ctrl
-        for k in range(n_chunks + 1):
-            qpos[road_q] = drive.q[k]
-            qvel[road_d] = drive.v[k]
-            if k < n_chunks:
-                qfrc[road_d] = drive.f[k]
-            j = k - n_pre
-            sample = j >= 0 and j % out_every == 0
-            act = j >= 0 and ctrl_every and j % ctrl_every == 0
-            if not (sample or act):
-                mj_step(model, data, chunk)  # MuJoCo's warnings are counted: checked at the next sample
-                continue
-            # Split stepping computes positions/velocities once for both the controller and the step;
-            # RK4 (and the last sample) need a separate mj_forward.
-            split = k < n_chunks and not rk4
-            if split:
-                mj_step1(model, data)
-            else:
-                mujoco.mj_forward(model, data)
-            if act:
-                for actuator, tendon, eq, w in loops:
-                    ctrl_in[actuator] = force(w, eq - ten_length[tendon])
-            if sample:
-                i = j // out_every
-                record.take(data, i)
-                if not split:  # the forward gave the sample's acceleration
-                    _site_accelerations(model, data, sites, record.point[i])
-                    record.point_taken[i] = True
-            if split:
-                mj_step2(model, data)
-                if sample:  # mj_step2 computed the sample's acceleration and constraint forces
-                    record.constraint[i] = data.qfrc_constraint
-                    record.qacc[i] = data.qacc
-                    # its integration moved only qpos, qvel and time: at the sample's velocities again, the
-                    # com frames and site positions of mj_step1 and the sample's qacc give its site accelerations
-                    moved = qvel.copy()
-                    qvel[:] = record.qvel[i]
-                    _site_accelerations(model, data, sites, record.point[i])
-                    record.point_taken[i] = True
-                    qvel[:] = moved
-                if chunk > 1:
-                    mj_step(model, data, chunk - 1)
-            elif k < n_chunks:
-                mj_step(model, data, chunk)
-            if sample:
-                if count(warnings):  # every warning since the previous sample
-                    check(model, data, name)
-                if emit is not None and j // out_every in ends:
-                    paused = time.perf_counter()
-                    emit(ends[j // out_every], j // out_every + 1, paused - start - spent)
-                    spent += time.perf_counter() - paused
+        while k <= plan.n_chunks:
+            k = loop.run(m, d, k, grid, road, views, control, rec, sites, stop)
+            i = (k - plan.n_pre) // plan.out_every
+            if np.count_nonzero(warnings):  # every warning since the previous sample
+                check(model, data, name)
+            if emit is not None and i in ends:
+                paused = time.perf_counter()
+                emit(ends[i], i + 1, paused - start - spent)
+                spent += time.perf_counter() - paused
+            k += 1
         return time.perf_counter() - start - spent
 
     def stepper(self, inputs: Inputs, period: float, control: str = "passive") -> FullTruckStepper:

@@ -1,0 +1,73 @@
+"""MuJoCo's C API inside numba kernels: the functions a compiled stepping loop calls, on the raw ``mjModel*`` and
+``mjData*`` of the Python objects.
+
+The ``libmujoco`` shipped in the ``mujoco`` wheel (the very library its bindings run on) is loaded into LLVM's
+symbol table, and each function is a ``numba.types.ExternalFunction`` resolved by name, so a kernel that calls
+them caches to disk (``@njit(cache=True)``) and loads in later processes without compiling. Pointers travel as
+integers (:func:`address`; an ``mjtNum*`` as ``array.ctypes.data``); the kernels read and write the model's
+arrays through the bindings' numpy views (``data.qpos``, ``data.ctrl``, ...), which are that memory, so no struct
+offset is ever typed here. At import the library must be the bindings' own (same ``mj_version()``) and of the
+major version whose ``mujoco.h`` the signatures below are copied from; otherwise :class:`CApiError`, one line.
+
+A kernel cannot catch a MuJoCo *error* (``mju_error``: out of arena memory and the like; warnings are counted in
+``data.warning`` and checked by the caller); the drivers that use these kernels run models whose sizes are fixed.
+"""
+
+from __future__ import annotations
+
+import ctypes
+from pathlib import Path
+
+import llvmlite.binding as llvm
+import mujoco
+from numba import types
+
+from bondbench.mjcf.errors import BondbenchError
+
+MAJOR = 4  # the MuJoCo major version of the mujoco.h the signatures below are copied from
+
+
+class CApiError(BondbenchError):
+    """The MuJoCo C library cannot be reached, or is not the one the signatures here describe."""
+
+
+def _library() -> Path:
+    """The shared library of the installed ``mujoco`` package, checked against its bindings."""
+    folder = Path(mujoco.__file__).parent
+    found = sorted(folder.glob("libmujoco.so*")) + sorted(folder.glob("libmujoco*.dylib"))
+    if not found:
+        raise CApiError(f"MuJoCo C API: no libmujoco shared library in {folder} (mujoco {mujoco.__version__})")
+    path = found[0]
+    lib = ctypes.CDLL(str(path))
+    lib.mj_version.restype = ctypes.c_int
+    version, bound = int(lib.mj_version()), int(mujoco.mj_version())
+    if version != bound or bound // 1_000_000 != MAJOR or not hasattr(mujoco.MjData, "_address"):
+        raise CApiError(f"MuJoCo C API: {path.name} is version {version}, the bindings {bound}; the compiled drivers "
+                        f"need one library of major version {MAJOR} with the bindings' _address (reinstall mujoco "
+                        f"{MAJOR}.x)")  # fmt: skip
+    return path
+
+
+LIBRARY = _library()
+llvm.load_library_permanently(str(LIBRARY))
+
+_P = types.intp  # every pointer argument, as an integer of pointer width
+_MD = types.void(_P, _P)  # void f(const mjModel* m, mjData* d)
+mj_step = types.ExternalFunction("mj_step", _MD)
+mj_step1 = types.ExternalFunction("mj_step1", _MD)
+mj_step2 = types.ExternalFunction("mj_step2", _MD)
+mj_forward = types.ExternalFunction("mj_forward", _MD)
+mj_rnePostConstraint = types.ExternalFunction("mj_rnePostConstraint", _MD)
+# void mj_objectAcceleration(const mjModel* m, const mjData* d, int objtype, int objid, mjtNum res[6], int flg_local)
+_I = types.int32
+mj_objectAcceleration = types.ExternalFunction("mj_objectAcceleration", types.void(_P, _P, _I, _I, _P, _I))
+# void mj_getState(const mjModel* m, const mjData* d, mjtNum* state, int sig)
+mj_getState = types.ExternalFunction("mj_getState", types.void(_P, _P, _P, _I))
+
+OBJ_SITE = int(mujoco.mjtObj.mjOBJ_SITE)
+STATE_TIME = int(mujoco.mjtState.mjSTATE_TIME)
+
+
+def address(obj: mujoco.MjModel | mujoco.MjData) -> int:
+    """The ``mjModel*`` or ``mjData*`` behind a bindings object, for a kernel (valid while ``obj`` lives)."""
+    return int(obj._address)
