@@ -20,7 +20,7 @@ from pathlib import Path
 
 import llvmlite.binding as llvm
 import mujoco
-from numba import types
+from numba import njit, types
 
 from bondbench.mjcf.errors import BondbenchError
 
@@ -58,9 +58,14 @@ mj_step1 = types.ExternalFunction("mj_step1", _MD)
 mj_step2 = types.ExternalFunction("mj_step2", _MD)
 mj_forward = types.ExternalFunction("mj_forward", _MD)
 mj_rnePostConstraint = types.ExternalFunction("mj_rnePostConstraint", _MD)
+mj_checkPos = types.ExternalFunction("mj_checkPos", _MD)
+mj_checkVel = types.ExternalFunction("mj_checkVel", _MD)
+mj_checkAcc = types.ExternalFunction("mj_checkAcc", _MD)
 # void mj_objectAcceleration(const mjModel* m, const mjData* d, int objtype, int objid, mjtNum res[6], int flg_local)
 _I = types.int32
 mj_objectAcceleration = types.ExternalFunction("mj_objectAcceleration", types.void(_P, _P, _I, _I, _P, _I))
+# void mj_RungeKutta(const mjModel* m, mjData* d, int N)
+mj_RungeKutta = types.ExternalFunction("mj_RungeKutta", types.void(_P, _P, _I))
 # void mj_getState(const mjModel* m, const mjData* d, mjtNum* state, int sig)
 mj_getState = types.ExternalFunction("mj_getState", types.void(_P, _P, _P, _I))
 
@@ -71,3 +76,28 @@ STATE_TIME = int(mujoco.mjtState.mjSTATE_TIME)
 def address(obj: mujoco.MjModel | mujoco.MjData) -> int:
     """The ``mjModel*`` or ``mjData*`` behind a bindings object, for a kernel (valid while ``obj`` lives)."""
     return int(obj._address)
+
+
+@njit(cache=True)
+def step_begin(m: int, d: int, rk4: bool) -> None:
+    """The first part of one ``mj_step``: positions, velocities and what derives from them (tendon lengths and
+    velocities, sites) then hold at the present state. ``mj_step1``; under RK4, which cannot split, ``mj_step``'s
+    own sequence: its checks and ``mj_forward`` (the inputs must already be set: its acceleration is the first
+    stage)."""
+    if rk4:
+        mj_checkPos(m, d)
+        mj_checkVel(m, d)
+        mj_forward(m, d)
+    else:
+        mj_step1(m, d)
+
+
+@njit(cache=True)
+def step_finish(m: int, d: int, rk4: bool) -> None:
+    """The rest of the step :func:`step_begin` began, bit for bit one ``mj_step``: ``mj_step2``; under RK4
+    ``mj_checkAcc`` and ``mj_RungeKutta`` of order 4."""
+    if rk4:
+        mj_checkAcc(m, d)
+        mj_RungeKutta(m, d, 4)
+    else:
+        mj_step2(m, d)

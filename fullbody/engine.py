@@ -66,33 +66,6 @@ def step(model: mujoco.MjModel, data: mujoco.MjData, nstep: int = 1, name: str =
     check(model, data, name)
 
 
-class SplitStep:
-    """One ``mj_step`` of ``model`` in two parts: after :meth:`begin` positions, velocities and what derives from
-    them (tendon lengths and velocities, sites) hold at the present state; :meth:`finish` takes the rest of the
-    step, bit for bit one ``mj_step``. ``mj_step1`` and ``mj_step2``; under RK4, which cannot split, ``mj_step``'s
-    own sequence: its checks and ``mj_forward`` (the inputs must already be set: its acceleration is the first
-    stage), then ``mj_checkAcc`` and ``mj_RungeKutta`` of order 4."""
-
-    def __init__(self, model: mujoco.MjModel) -> None:
-        self.model = model
-        self.rk4 = model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
-
-    def begin(self, data: mujoco.MjData) -> None:
-        if self.rk4:
-            mujoco.mj_checkPos(self.model, data)
-            mujoco.mj_checkVel(self.model, data)
-            mujoco.mj_forward(self.model, data)
-        else:
-            mujoco.mj_step1(self.model, data)
-
-    def finish(self, data: mujoco.MjData) -> None:
-        if self.rk4:
-            mujoco.mj_checkAcc(self.model, data)
-            mujoco.mj_RungeKutta(self.model, data, 4)
-        else:
-            mujoco.mj_step2(self.model, data)
-
-
 def check(model: mujoco.MjModel, data: mujoco.MjData, name: str = "") -> None:
     """Raise :class:`PhysicsError` if MuJoCo warned since the last check.
 

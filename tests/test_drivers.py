@@ -16,7 +16,7 @@ from bondbench.compare.quarter_car import runs as qc_runs
 from bondbench.compare.registry import builtin
 from bondbench.compare.truck import runs as truck_runs
 from bondbench.fullbody import rollout
-from bondbench.fullbody.engine import SplitStep
+from bondbench.fullbody.capi import address, step_begin, step_finish
 from bondbench.fullbody.loader.build import tyre_geom
 from bondbench.fullbody.truck.control import RearControl
 from bondbench.fullbody.truck.model import _Record
@@ -31,11 +31,11 @@ def test_a_step_begun_and_finished_is_one_mj_step(integrator):
     for d in (one, two):
         d.qpos[:] = car.qpos_eq
         d.qvel[car.layout.qpos["wheel"]] = 0.3  # a moving wheel, so the step does something
-    split = SplitStep(model)
+    rk4 = integrator == "rk4"
     for _ in range(20):
         mujoco.mj_step(model, one)
-        split.begin(two)
-        split.finish(two)
+        step_begin(address(model), address(two), rk4)
+        step_finish(address(model), address(two), rk4)
     assert one.time == two.time > 0
     assert np.array_equal(one.qpos, two.qpos) and np.array_equal(one.qvel, two.qvel)
     assert np.array_equal(one.qacc, two.qacc) and not np.allclose(one.qpos, car.qpos_eq)

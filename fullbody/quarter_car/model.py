@@ -4,7 +4,8 @@ Every run starts at rest at the static equilibrium with road = 0 (Newton on the 
 and reports every displacement from it; any MuJoCo warning raises
 :class:`~bondbench.fullbody.engine.PhysicsError`. The road plate is driven kinematically: before every step it
 gets its exact position and velocity and a force that gives it the step's mean acceleration (the plate is so
-heavy that the tyre force cannot move it).
+heavy that the tyre force cannot move it). The steps run in a compiled loop on MuJoCo's C API
+(:mod:`bondbench.fullbody.quarter_car.loop`).
 """
 
 from __future__ import annotations
@@ -19,7 +20,9 @@ import numpy as np
 
 from bondbench.fullbody import rollout
 from bondbench.fullbody.bare import BareRun
-from bondbench.fullbody.engine import SplitStep, apply_setting, check, compile_spec, integrator_name, load_spec
+from bondbench.fullbody.capi import address
+from bondbench.fullbody.engine import apply_setting, check, compile_spec, integrator_name, load_spec
+from bondbench.fullbody.quarter_car import loop
 from bondbench.fullbody.statics import static_equilibrium
 from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import BondbenchError, ModelFileError
@@ -192,39 +195,21 @@ class FullQuarterCar:
         data.qpos[:] = self.qpos_eq
         rec = np.empty((n_out + 1, 2 + 2 * model.ntendon))  # body, wheel qpos; tendon lengths, velocities
         time_rec = np.empty(n_out + 1)
-        name = f"{self.origin.name}"
-        qpos, qvel, qfrc = data.qpos, data.qvel, data.qfrc_applied
-        i_body, i_wheel = lay.qpos["body"], lay.qpos["wheel"]
         parts: list[SimResult] = []
         ends = {stop - 1: start for start, stop in stream_parts(n_out + 1, sample_rate)} if sink else {}
-        spent = 0.0
-        road_q, road_d, mj_step, split = lay.road_qpos, lay.road_dof, mujoco.mj_step, SplitStep(model)
-        ten_length, ten_velocity, warnings, count = (
-            data.ten_length,
-            data.ten_velocity,
-            data.warning.number,
-            np.count_nonzero,
-        )
-        nt = model.ntendon
+        stop = np.zeros(n_out + 1, dtype=bool)  # samples after which the kernel returns: parts' ends, the last
+        stop[list(ends) or -1] = True
+        rk4 = model.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
+        road = (lay.road_qpos, lay.road_dof, q_road, v_road, f_road)
+        warnings = data.warning.number
+        views = (data.qpos, data.qvel, data.qfrc_applied, data.ten_length, data.ten_velocity, warnings,
+                 lay.qpos["body"], lay.qpos["wheel"])  # fmt: skip
+        m, d = address(model), address(data)
+        spent, n = 0.0, 0
         start = time.perf_counter()
-        for n in range(n_steps + 1):
-            qpos[road_q] = q_road[n]
-            qvel[road_d] = v_road[n]
-            if n < n_steps:
-                qfrc[road_d] = f_road[n]
-            if n % every:
-                mj_step(model, data)  # MuJoCo's warnings are counted: checked at the next sample
-                continue
-            # a sample: the step's own forward gives its tendons (no second forward at the same state)
-            if n < n_steps:
-                split.begin(data)
-            else:
-                mujoco.mj_forward(model, data)
+        while n <= n_steps:
+            n = loop.run(m, d, n, n_steps, every, rk4, road, views, rec, time_rec, stop)
             r = n // every
-            time_rec[r] = data.time
-            row = rec[r]
-            row[0], row[1] = qpos[i_body], qpos[i_wheel]
-            row[2 : 2 + nt], row[2 + nt :] = ten_length, ten_velocity
             if r in ends:
                 paused = time.perf_counter()
                 first = ends[r]
@@ -232,10 +217,9 @@ class FullQuarterCar:
                                           n_steps, duration, sample_rate, first, poses))  # fmt: skip
                 sink(parts[-1])
                 spent += time.perf_counter() - paused
-            if n < n_steps:
-                split.finish(data)
-            if count(warnings):  # every warning since the previous sample
-                check(model, data, name)
+            if np.count_nonzero(warnings):  # every warning since the previous sample
+                check(model, data, self.origin.name)
+            n += 1
         wall = time.perf_counter() - start - spent
         if sink is not None:
             return SimResult.joined(parts, self._stats(wall, n_steps))

@@ -6,6 +6,7 @@ the actuators ``susp_act_rl/rr``, and raises :class:`~bondbench.fullbody.engine.
 warning. The road is driven kinematically: at the start of every chunk (the largest step count that divides
 both the control and the output period) each road DOF gets its exact position and velocity, and a force that
 gives it the chunk's mean acceleration (the road bodies are so heavy that the tyre forces cannot move them).
+The chunks run in a compiled loop on MuJoCo's C API (:mod:`bondbench.fullbody.truck.loop`), controllers inside.
 """
 
 from __future__ import annotations
