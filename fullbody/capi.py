@@ -6,7 +6,9 @@ symbol table, and each function is a ``numba.types.ExternalFunction`` resolved b
 them caches to disk (``@njit(cache=True)``) and loads in later processes without compiling. Pointers travel as
 integers (:func:`address`; an ``mjtNum*`` as ``array.ctypes.data``); the kernels read and write the model's
 arrays through the bindings' numpy views (``data.qpos``, ``data.ctrl``, ...), which are that memory, so no struct
-offset is ever typed here. At import the library must be the bindings' own (same ``mj_version()``) and of the
+offset is ever typed here. Numba's disk cache of a kernel follows the kernel's own file only: the compiled helpers
+a kernel calls live in its file (these declarations are a name and a signature, resolved when a kernel loads).
+At import the library must be the bindings' own (same ``mj_version()``) and of the
 major version whose ``mujoco.h`` the signatures below are copied from; otherwise :class:`CApiError`, one line.
 
 A kernel cannot catch a MuJoCo *error* (``mju_error``: out of arena memory and the like; warnings are counted in
@@ -20,7 +22,7 @@ from pathlib import Path
 
 import llvmlite.binding as llvm
 import mujoco
-from numba import njit, types
+from numba import types
 
 from bondbench.mjcf.errors import BondbenchError
 
@@ -76,28 +78,3 @@ STATE_TIME = int(mujoco.mjtState.mjSTATE_TIME)
 def address(obj: mujoco.MjModel | mujoco.MjData) -> int:
     """The ``mjModel*`` or ``mjData*`` behind a bindings object, for a kernel (valid while ``obj`` lives)."""
     return int(obj._address)
-
-
-@njit(cache=True)
-def step_begin(m: int, d: int, rk4: bool) -> None:
-    """The first part of one ``mj_step``: positions, velocities and what derives from them (tendon lengths and
-    velocities, sites) then hold at the present state. ``mj_step1``; under RK4, which cannot split, ``mj_step``'s
-    own sequence: its checks and ``mj_forward`` (the inputs must already be set: its acceleration is the first
-    stage)."""
-    if rk4:
-        mj_checkPos(m, d)
-        mj_checkVel(m, d)
-        mj_forward(m, d)
-    else:
-        mj_step1(m, d)
-
-
-@njit(cache=True)
-def step_finish(m: int, d: int, rk4: bool) -> None:
-    """The rest of the step :func:`step_begin` began, bit for bit one ``mj_step``: ``mj_step2``; under RK4
-    ``mj_checkAcc`` and ``mj_RungeKutta`` of order 4."""
-    if rk4:
-        mj_checkAcc(m, d)
-        mj_RungeKutta(m, d, 4)
-    else:
-        mj_step2(m, d)

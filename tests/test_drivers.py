@@ -16,8 +16,9 @@ from bondbench.compare.quarter_car import runs as qc_runs
 from bondbench.compare.registry import builtin
 from bondbench.compare.truck import runs as truck_runs
 from bondbench.fullbody import rollout
-from bondbench.fullbody.capi import address, step_begin, step_finish
+from bondbench.fullbody.capi import address
 from bondbench.fullbody.loader.build import tyre_geom
+from bondbench.fullbody.quarter_car.loop import step_begin, step_finish
 from bondbench.fullbody.truck.control import RearControl
 from bondbench.fullbody.truck.model import _Record
 from bondbench.mjcf.names import WHEELS

@@ -14,7 +14,8 @@ import pytest
 from bondbench.compare.registry import builtin
 from bondbench.compare.truck import runs
 from bondbench.fullbody import capi
-from bondbench.fullbody.truck.control import RearControl, law
+from bondbench.fullbody.truck.control import RearControl
+from bondbench.fullbody.truck.loop import law
 from bondbench.fullbody.truck.model import FullTruck
 from bondbench.fullbody.truck.rollout import simulate_many
 from bondbench.mjcf.truck.control import Gains

@@ -2,10 +2,9 @@
 samples recorded) in one numba kernel on MuJoCo's C API (:mod:`bondbench.fullbody.capi`), cached to disk.
 
 Before every step the road plate gets its position, velocity and mean-acceleration force; a step that starts a
-sample is taken in two parts around the recording (:func:`~bondbench.fullbody.capi.step_begin` and
-:func:`~bondbench.fullbody.capi.step_finish`), the last sample after an ``mj_forward``. The kernel returns after
-a sample the caller asked for (a streamed part's end, the last sample) or after which MuJoCo has warned; the
-caller emits, checks and resumes.
+sample is taken in two parts around the recording (:func:`step_begin`, :func:`step_finish`), the last sample
+after an ``mj_forward``. The kernel returns after a sample the caller asked for (a streamed part's end, the last
+sample) or after which MuJoCo has warned; the caller emits, checks and resumes.
 """
 
 from __future__ import annotations
@@ -13,7 +12,43 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from bondbench.fullbody.capi import STATE_TIME, mj_forward, mj_getState, mj_step, step_begin, step_finish
+from bondbench.fullbody.capi import (
+    STATE_TIME,
+    mj_checkAcc,
+    mj_checkPos,
+    mj_checkVel,
+    mj_forward,
+    mj_getState,
+    mj_RungeKutta,
+    mj_step,
+    mj_step1,
+    mj_step2,
+)
+
+
+@njit(cache=True)
+def step_begin(m: int, d: int, rk4: bool) -> None:
+    """The first part of one ``mj_step``: positions, velocities and what derives from them (tendon lengths and
+    velocities, sites) then hold at the present state. ``mj_step1``; under RK4, which cannot split, ``mj_step``'s
+    own sequence: its checks and ``mj_forward`` (the inputs must already be set: its acceleration is the first
+    stage)."""
+    if rk4:
+        mj_checkPos(m, d)
+        mj_checkVel(m, d)
+        mj_forward(m, d)
+    else:
+        mj_step1(m, d)
+
+
+@njit(cache=True)
+def step_finish(m: int, d: int, rk4: bool) -> None:
+    """The rest of the step :func:`step_begin` began, bit for bit one ``mj_step``: ``mj_step2``; under RK4
+    ``mj_checkAcc`` and ``mj_RungeKutta`` of order 4."""
+    if rk4:
+        mj_checkAcc(m, d)
+        mj_RungeKutta(m, d, 4)
+    else:
+        mj_step2(m, d)
 
 
 @njit(cache=True)

@@ -11,21 +11,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from bondbench.fullbody.truck.loop import law
 from bondbench.mjcf.truck.control import Gains, laws
-
-
-def law(pid: bool, kp: float, ki: float, kd: float, ts: float, deflection: float, state) -> float:
-    """Active force f_k (N, compression +) from the deflection y_k (m, compression +) of a P (``pid`` False: kp
-    only) or PID controller with sample period ``ts`` (s); ``state`` ``[I_{k-1}, e_{k-1}, 1 once e_{k-1}
-    exists]`` (a list or an array row) is updated in place."""
-    error = -deflection
-    if not pid:
-        return -kp * error
-    state[0] += error * ts
-    derivative = 0.0 if state[2] == 0.0 else (error - state[1]) / ts
-    state[1] = error
-    state[2] = 1.0
-    return -(kp * error + ki * state[0] + kd * derivative)
 
 
 @dataclass

@@ -3,12 +3,12 @@ samples) in one numba kernel on MuJoCo's C API (:mod:`bondbench.fullbody.capi`),
 
 Per chunk (the least common period of the controller and the output samples): the driven road DOFs get their
 position, velocity and mean-acceleration force; a chunk with neither a sample nor a controller sample takes its
-``mj_step``s; otherwise ``mj_step1`` (``mj_forward`` under RK4 and at the last sample), the controllers
-(:func:`bondbench.fullbody.truck.control.law`, compiled) set ``ctrl``, the sample is recorded, ``mj_step2`` and
-the chunk's other steps. Each sample's measuring-point accelerations come from ``mj_rnePostConstraint`` and
-``mj_objectAcceleration`` at the sample's state and ``qacc``, as the Python helpers take them. The kernel returns
-after a sample that the caller asked for (a streamed part's end, the last sample) or after which MuJoCo has
-warned; the caller checks, emits and resumes.
+``mj_step``s; otherwise ``mj_step1`` (``mj_forward`` under RK4 and at the last sample), the controllers set
+``ctrl`` (:func:`law`, compiled here and interpreted by :class:`~bondbench.fullbody.truck.control.RearControl`),
+the sample is recorded, ``mj_step2`` and the chunk's other steps. Each sample's measuring-point accelerations
+come from ``mj_rnePostConstraint`` and ``mj_objectAcceleration`` at the sample's state and ``qacc``, as the
+Python helpers take them. The kernel returns after a sample that the caller asked for (a streamed part's end, the
+last sample) or after which MuJoCo has warned; the caller checks, emits and resumes.
 """
 
 from __future__ import annotations
@@ -27,9 +27,23 @@ from bondbench.fullbody.capi import (
     mj_step1,
     mj_step2,
 )
-from bondbench.fullbody.truck.control import law
 
-_law = njit(cache=True)(law)
+
+def law(pid: bool, kp: float, ki: float, kd: float, ts: float, deflection: float, state) -> float:
+    """The contract's law (:mod:`bondbench.mjcf.truck.control`): active force f_k (N, compression +) from the
+    deflection y_k (m, compression +) of a P (``pid`` False: kp only) or PID controller with sample period ``ts``
+    (s); ``state`` ``[I_{k-1}, e_{k-1}, 1 once e_{k-1} exists]`` (a list or an array row) is updated in place."""
+    error = -deflection
+    if not pid:
+        return -kp * error
+    state[0] += error * ts
+    derivative = 0.0 if state[2] == 0.0 else (error - state[1]) / ts
+    state[1] = error
+    state[2] = 1.0
+    return -(kp * error + ki * state[0] + kd * derivative)
+
+
+_law = njit(cache=True)(law)  # here, beside the kernel: numba's disk cache follows the kernel's own file only
 
 
 @njit(cache=True)
