@@ -82,11 +82,12 @@ def run(m, d, n, n_steps, every, rk4, road, views, rec, time_rec, stop):
         time_rec[r] = now[0]
         row = rec[r]
         row[0], row[1] = qpos[i_body], qpos[i_wheel]
-        row[2 : 2 + nt] = length
-        row[2 + nt :] = velocity
+        for t in range(nt):  # element by element: a broadcast assignment compiles slower
+            row[2 + t] = length[t]
+            row[2 + nt + t] = velocity[t]
         if n < n_steps:
             step_finish(m, d, rk4)
-        if stop[r] or np.any(warnings != 0):
+        if stop[r] or warnings.any():
             return n
         n += 1
     return n_steps

@@ -57,6 +57,13 @@ def _points(m, d, sites, gravity, acc, out):
 
 
 @njit(cache=True)
+def _copy(out, values):
+    """``out[:] = values`` for 1-D arrays (one small function instead of a broadcast per field: a quicker compile)."""
+    for n in range(values.size):
+        out[n] = values[n]
+
+
+@njit(cache=True)
 def run(m, d, k, grid, road, views, control, record, sites, stop):
     """Step chunks ``k, k+1, ...`` of one run; returns the chunk after which it stopped (see the module).
 
@@ -101,34 +108,34 @@ def run(m, d, k, grid, road, views, control, record, sites, stop):
         if sample:
             mj_getState(m, d, now.ctypes.data, STATE_TIME)
             r_time[i] = now[0]
-            r_qpos[i] = qpos
-            r_qvel[i] = qvel
-            r_qacc[i] = qacc
-            r_length[i] = length
-            r_velocity[i] = velocity
-            r_ctrl[i] = ctrl
-            r_constraint[i] = constraint
+            _copy(r_qpos[i], qpos)
+            _copy(r_qvel[i], qvel)
+            _copy(r_qacc[i], qacc)
+            _copy(r_length[i], length)
+            _copy(r_velocity[i], velocity)
+            _copy(r_ctrl[i], ctrl)
+            _copy(r_constraint[i], constraint)
             if not split:  # the forward gave the sample's acceleration
                 _points(m, d, sites, gravity, acc, r_point[i])
                 r_taken[i] = True
         if split:
             mj_step2(m, d)
             if sample:  # mj_step2 computed the sample's acceleration and constraint forces
-                r_constraint[i] = constraint
-                r_qacc[i] = qacc
+                _copy(r_constraint[i], constraint)
+                _copy(r_qacc[i], qacc)
                 # its integration moved only qpos, qvel and time: at the sample's velocities again, the com frames
                 # and site positions of mj_step1 and the sample's qacc give its site accelerations
-                moved[:] = qvel
-                qvel[:] = r_qvel[i]
+                _copy(moved, qvel)
+                _copy(qvel, r_qvel[i])
                 _points(m, d, sites, gravity, acc, r_point[i])
                 r_taken[i] = True
-                qvel[:] = moved
+                _copy(qvel, moved)
             for _ in range(chunk - 1):
                 mj_step(m, d)
         elif k < n_chunks:
             for _ in range(chunk):
                 mj_step(m, d)
-        if sample and (stop[i] or np.any(warnings != 0)):
+        if sample and (stop[i] or warnings.any()):
             return k
         k += 1
     return n_chunks
