@@ -159,9 +159,9 @@ def test_extended_front_axle_speed_is_the_paths(extended):
     t = np.arange(0.0, 8.0, h)
     u = runs.inputs(scenario)(t)
     cmd = kinematics(loader.params, u, h)
-    grid: dict = {}
+    grid: dict = {"turning": loader._turning(cmd, h, None)}
     speed = loader._travel_speed(loader.travel_ratio * u["speed"], cmd, h, grid)
-    track = path(loader.params, speed, cmd.artic, h)
+    track = path(loader.params, speed, cmd.artic, grid["turning"], h)
     fx, fy = ((track.wheels["fl"][k] + track.wheels["fr"][k]) / 2 for k in (0, 1))
     heading = track.yaw + cmd.artic
     along = np.gradient(fx, h) * np.cos(heading) + np.gradient(fy, h) * np.sin(heading)

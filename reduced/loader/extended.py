@@ -64,9 +64,9 @@ from ..bondgraph import BondGraph
 from ..vehicle import tyre
 from .graph import AXLE_DAMPING, AXLE_LAW
 from .linkage import POSE
-from .loads import gradient, mass_properties, planar_loads
+from .loads import backward, mass_properties, planar_loads
 from .model import RIGID_CONTACT, ReducedLoader
-from .operator import Kinematics
+from .operator import Kinematics, Start
 from .params import LoaderParams, _inertia_about, _Parts, _subtree
 from .steering import path, road
 
@@ -483,7 +483,7 @@ class ExtendedLoader(ReducedLoader):
         zero = np.zeros(1)
         cmd = Kinematics(zero, np.array([lk.lift_length0]), np.array([lk.tilt_length0]), np.ones(1, bool))
         link, _, _ = self._linkage(cmd.lift_length, cmd.tilt_length, cmd.held)
-        grid: dict = {}
+        grid: dict = {"artic_rate": zero}
         values = self._extended_inputs(cmd, link, zero, {w: zero for w in WHEELS}, 1.0, grid)
         self._com_home = grid["com"][0].copy()  # the centre of mass at equilibrium, payload held as loaded
         return {k: float(v[0]) for k, v in values.items()}
@@ -503,7 +503,7 @@ class ExtendedLoader(ReducedLoader):
         p, mm = self.params, self.mass_model
         cr, cf = (mm.drive_damping[a] for a in ("rear", "front"))
         br, bf = (mm.spin[a][1] for a in ("rear", "front"))
-        rate = self._artic_rate(cmd, h)
+        grid["artic_rate"] = rate = self._artic_rate(cmd, grid)
         request = cmd.artic + p.drives.steer_lag * rate if cmd.request is None else cmd.request
         ratio, ratio_cmd = front_ratio(p, cmd.artic), front_ratio(p, request)
         slow = p.lr * p.lf * np.sin(cmd.artic) * rate / (p.lr * np.cos(cmd.artic) + p.lf)
@@ -519,39 +519,37 @@ class ExtendedLoader(ReducedLoader):
             tau = (self._home["mass"] - p.payload_mass * (~cmd.held) + sum(j for j, _ in mm.spin.values())) / c
             passes = start.get("passes") or ({}, {})
             speed = _lag(target, tau, h, start.get("first_speed", start.get("speed", math.nan)))
+            grid["speed_rate"] = (target - speed) / tau
             if len(self.profiles.x):  # on bumps: the flanks' fore-aft force slows the path (two fixed-point passes)
                 grid["first_speed"], grid["passes"] = speed, []
                 for before in passes:
-                    track = path(p, speed, cmd.artic, h, before.get("path"))
+                    track = path(p, speed, cmd.artic, grid["turning"], h, before.get("path"))
                     wheels, height = self._flank_force(track, speed, h, before.get("road"))
                     flank = sum(wheels.values())
-                    if "flank" in before:  # its first sample's slope is one-sided here, central in the last stretch
-                        flank[0] = before["flank"]
                     speed = _lag(target + flank / c, tau, h, before.get("speed", math.nan))
+                    grid["speed_rate"] = (target + flank / c - speed) / tau
                     grid["flank"], grid["flank_wheels"] = flank, wheels
-                    grid["passes"].append({"track": track, "height": height, "speed": speed, "flank": flank})
+                    grid["passes"].append({"track": track, "height": height, "speed": speed})
         grid["axle_speed"] = {"rear": speed, "front": speed * ratio - slow}
         share = {a: mm.drive_damping[a] / (mm.drive_damping[a] + mm.spin[a][1]) for a in LATERAL}
         grid["drive_slip"] = {axle: grid["axle_speed"][axle] - commanded * scale * share[axle]
                               for axle, scale in (("rear", 1.0), ("front", ratio_cmd))}  # fmt: skip
         return speed
 
-    def _artic_rate(self, cmd: Kinematics, h: float) -> np.ndarray:
-        """The articulation's rate (rad/s) on the grid (step ``h`` s): the steering drive's first-order lag tau
-        pulls it toward the request at (request - alpha) / tau (the rate at each stage from that stage alone, as a
-        step interface needs it); a central difference where there is no lag or no request."""
+    def _artic_rate(self, cmd: Kinematics, grid: dict) -> np.ndarray:
+        """The articulation's rate (rad/s) on the grid: the steering drive's first-order lag tau pulls it toward the
+        request at (request - alpha) / tau (each stage's rate from that stage alone); the path's causal difference
+        (``grid["turning"]``) where there is no lag or no request."""
         tau = self.params.drives.steer_lag
         if cmd.request is not None and tau > 0:
             return (cmd.request - cmd.artic) / tau
-        rate = np.empty(len(cmd.artic))
-        gradient(np.ascontiguousarray(cmd.artic, float), h, rate)
-        return rate
+        return grid["turning"]
 
     def _flank_force(self, track, speed: np.ndarray, h: float, before: dict | None = None) -> tuple[dict, dict]:
         """Fore-aft force (N, forward +) of the bump flanks on each wheel along ``track``: the tyre's static load
         times the slope of its effective road along the travel, against the travel (the horizontal part of the
-        resting sphere's normal force); with the effective roads (m) it takes. ``before``: the roads one sample
-        before (see :func:`.steering.road`)."""
+        resting sphere's normal force); with the effective roads (m) it takes. ``before``: the roads two and one
+        samples before (see :func:`.steering.road`)."""
         height, rate = road(self.profiles, track, h, self.params.tyre_radius, RIGID_CONTACT, before)
         moving = np.abs(speed) > 0.05
         per_speed = np.divide(1.0, speed, out=np.zeros_like(speed), where=moving)
@@ -579,7 +577,7 @@ class ExtendedLoader(ReducedLoader):
             smooth = np.where(cmd.held[:, None], com, com + jump)
         grid["com"], grid["jump"] = smooth, com - smooth
         drift = np.empty(len(smooth))  # the centre of mass's vertical rate in the frame (m/s)
-        gradient(np.ascontiguousarray(smooth[:, 2]), h, drift)
+        backward(np.ascontiguousarray(smooth[:, 2]), h, drift)
         out = {"scale_mass": np.sqrt(home["mass"] / mass), "scale_jz": np.sqrt(home["jz"] / props["jz"]),
                "weight": mass * p.gravity, **_principal(props["jx"], props["jxy"], props["jy"], home)}  # fmt: skip
         zero = np.zeros(len(speed))
@@ -609,7 +607,7 @@ class ExtendedLoader(ReducedLoader):
         # d'Alembert: the planar accelerations of the parts in the path's motion (fore-aft on the surge, lateral on
         # the sway, their moments about the CoM), the implement's and payload's accelerations in the frame as
         # moments about the CoM
-        force, roll, pitch, yaw_moment = self._planar_loads(props, cmd.artic, self._artic_rate(cmd, h), speed, h)
+        force, roll, pitch, yaw_moment = self._planar_loads(props, cmd, grid, speed, h)
         out["surge_force"], out["sway_force"] = force[0], force[1]
         # on each axle's treads, between its fore-aft tyre springs and the ground: the bump flanks' force and what
         # spinning the wheels up takes from the traction; a wheel's flank force also yaws the machine about the
@@ -617,7 +615,7 @@ class ExtendedLoader(ReducedLoader):
         flanks, accel = grid.get("flank_wheels", {}), np.empty(len(speed))
         for axle in LATERAL:
             wheels = [w for w in WHEELS if w[0] == axle[0]]
-            gradient(np.ascontiguousarray(out[f"axle_speed_{axle}"], float), h, accel)
+            backward(np.ascontiguousarray(out[f"axle_speed_{axle}"], float), h, accel)
             out[f"tread_force_{axle}"] = sum(flanks.get(w, 0.0) for w in wheels) - self.mass_model.spin[axle][0] * accel
             centre = 0.5 * sum(out[f"lever_y_{w}"] for w in wheels)
             for w in wheels:
@@ -639,38 +637,62 @@ class ExtendedLoader(ReducedLoader):
         out["roll_moment"], out["pitch_moment"], out["yaw_moment"] = roll, pitch, yaw_moment
         return out
 
-    def _planar_loads(self, props: dict, artic: np.ndarray, artic_rate: np.ndarray, speed: np.ndarray, h: float):
+    def _planar_loads(self, props: dict, cmd: Kinematics, grid: dict, speed: np.ndarray, h: float):
         """The d'Alembert loads of the path's planar motion on the grid (step ``h`` s): the rear axle's centre O
-        moving at ``speed`` (m/s) along the rear frame's heading psi, the front half turned by ``artic`` (rad, at
-        ``artic_rate`` rad/s) about the hinge. A rear-half point at r from O accelerates by a_O + psi'' z x r -
-        psi'^2 r, a front-half one at pin + d by a_O + psi'' z x pin - psi'^2 pin + (psi'' + alpha'') z x d -
-        (psi' + alpha')^2 d (rear-frame axes, a_O = (V', V psi')). Returns the force (x, y, N) at the centre of mass
-        and the roll, pitch and yaw moments (N m) about it of -m a of every part (and of each part's own yaw
-        inertia), :func:`.loads.planar_loads`."""
+        moving at ``speed`` (m/s) along the rear frame's heading psi, the front half turned by ``cmd.artic`` (rad,
+        at ``grid["artic_rate"]`` rad/s) about the hinge. A rear-half point at r from O accelerates by a_O + psi''
+        z x r - psi'^2 r, a front-half one at pin + d by a_O + psi'' z x pin - psi'^2 pin + (psi'' + alpha'') z x d
+        - (psi' + alpha')^2 d (rear-frame axes, a_O = (V', V psi')), V' the drive line's lag's rate
+        (``grid["speed_rate"]``, a causal difference without it), alpha'' the steering drive's
+        (:meth:`_artic_accel`) and psi'' the derivative of the path's yaw rate through them. Returns the force (x,
+        y, N) at the centre of mass and the roll, pitch and yaw moments (N m) about it of -m a of every part (and of
+        each part's own yaw inertia), :func:`.loads.planar_loads`."""
         n, p = len(speed), self.params
-        along, turn_rate, artic_accel = np.empty(n), np.empty(n), np.empty(n)
+        artic, artic_rate = cmd.artic, np.ascontiguousarray(grid["artic_rate"], float)
         speed = np.ascontiguousarray(speed, float)
-        gradient(speed, h, along)
-        # the path's yaw rate as the path takes it (:mod:`.steering`), not the yaw's difference: each rate here
-        # then reads the kinematics one stage either side at most
-        turn = (speed * np.sin(artic) - p.lf * artic_rate) / (p.lr * np.cos(artic) + p.lf)
-        gradient(turn, h, turn_rate)
-        gradient(np.ascontiguousarray(artic_rate, float), h, artic_accel)
+        along = grid.get("speed_rate")
+        if along is None:
+            along = np.empty(n)
+            backward(speed, h, along)
+        along = np.ascontiguousarray(along, float)
+        artic_accel = self._artic_accel(cmd, artic_rate, grid, h)
+        # the path's yaw rate psi' = N / D as the path takes it (:mod:`.steering`), N = V sin(alpha) - lf alpha',
+        # D = lr cos(alpha) + lf, and its derivative (N' - psi' D') / D from the rates above
+        sin, cos = np.sin(artic), np.cos(artic)
+        across = p.lr * cos + p.lf
+        turn = (speed * sin - p.lf * artic_rate) / across
+        turn_rate = (
+            along * sin + speed * cos * artic_rate - p.lf * artic_accel + turn * p.lr * sin * artic_rate
+        ) / across
         origin = np.array(p.rear_frame_origin[:2]) - np.array(p.com[:2])  # O from the home centre of mass (m)
         out = np.empty((5, n))
-        planar_loads(props["rows"], TURNS, props["masses"], np.ascontiguousarray(artic_rate, float), turn, turn_rate,
+        planar_loads(props["rows"], TURNS, props["masses"], artic_rate, turn, turn_rate,
                      artic_accel, speed, along, origin[0], origin[1], *self.mass_model.pin, out)  # fmt: skip
         return out[:2], out[2], out[3], out[4]
+
+    def _artic_accel(self, cmd: Kinematics, artic_rate: np.ndarray, grid: dict, h: float) -> np.ndarray:
+        """The articulation's acceleration (rad/s^2) on the grid (step ``h`` s): the steering drive's lag tau pulls
+        its rate alpha' = (r - alpha) / tau toward the request's, alpha'' = (r' - alpha') / tau, r' the request's
+        rate-limited slope into each stage (from the last stretch's request before the first, the start's, or
+        the run's start at rest); a causal difference of ``artic_rate`` where there is no lag or no request."""
+        tau = self.params.drives.steer_lag
+        if cmd.request is None or not tau > 0:
+            accel = np.empty(len(artic_rate))
+            backward(artic_rate, h, accel)
+            return accel
+        start = (grid.get("start") or {}).get("kinematics", Start())
+        slope = np.diff(cmd.request, prepend=start.request) / h
+        return (slope - artic_rate) / tau
 
     def _implement_accelerations(self, cmd, link, h) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """Accelerations (x, z, m/s^2, front frame) of the implement's and payload's points from the cylinder
         accelerations through the linkage's derivatives (velocity-squared terms neglected, as seed 000's loads)."""
         n = len(cmd.artic)
         rate, a_lift, a_tilt = np.empty(n), np.empty(n), np.empty(n)
-        gradient(np.ascontiguousarray(cmd.lift_length, float), h, rate)
-        gradient(rate.copy(), h, a_lift)
-        gradient(np.ascontiguousarray(cmd.tilt_length, float), h, rate)
-        gradient(rate.copy(), h, a_tilt)
+        backward(np.ascontiguousarray(cmd.lift_length, float), h, rate)
+        backward(rate, h, a_lift)
+        backward(np.ascontiguousarray(cmd.tilt_length, float), h, rate)
+        backward(rate, h, a_tilt)
         base = len(POSE)
         out = {}
         for name, r in (("payload", base), ("implement", base + 2)):

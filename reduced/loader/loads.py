@@ -1,7 +1,8 @@
-"""Kernels on the RK4 stage grid of the reduced loader: central differences and the d'Alembert loads.
+"""Kernels on the RK4 stage grid of the reduced loader: causal differences and the d'Alembert loads.
 
 Both run once per simulation on the whole grid (step ``h`` s), in one compiled pass each, so a short run costs
-little more than a long one.
+little more than a long one. Every rate on the grid is causal (a stage's value from that stage and the ones before
+it), so a step interface computing the grid a stretch at a time gives the batch run's values.
 """
 
 from __future__ import annotations
@@ -37,17 +38,20 @@ class LoadConstants(NamedTuple):
 
 
 @njit(cache=True)
-def gradient(f: np.ndarray, h: float, out: np.ndarray) -> None:
-    """``out`` = the derivative of ``f`` sampled every ``h``: central differences, one-sided at the ends (as
-    ``np.gradient``); zero for a single sample."""
-    n = f.shape[0]
-    if n < 2:
-        out[:] = 0.0
-        return
-    out[0] = (f[1] - f[0]) / h
-    for i in range(1, n - 1):
-        out[i] = (f[i + 1] - f[i - 1]) / (2.0 * h)
-    out[n - 1] = (f[n - 1] - f[n - 2]) / h
+def backward(f: np.ndarray, h: float, out: np.ndarray, before: float = math.nan, earlier: float = math.nan) -> None:
+    """``out`` = the derivative of ``f`` sampled every ``h``, causal: the three-point backward difference
+    (3 f_i - 4 f_(i-1) + f_(i-2)) / 2h (second order, as central differences), from ``before`` and ``earlier`` (f one
+    and two samples before the first; NaN: none, the run's start), one-sided (f_i - f_(i-1)) / h where one sample
+    before is all there is, zero where there is none."""
+    for i in range(f.shape[0]):
+        a = f[i - 1] if i >= 1 else before
+        b = f[i - 2] if i >= 2 else (before if i == 1 else earlier)
+        if a != a:
+            out[i] = 0.0
+        elif b != b:
+            out[i] = (f[i] - a) / h
+        else:
+            out[i] = (3.0 * f[i] - 4.0 * a + b) / (2.0 * h)
 
 
 @njit(cache=True)
@@ -65,12 +69,12 @@ def loads(artic, speed, yaw, lift, tilt, held, link, const: LoadConstants, h, ou
     fx, fy, fz, total, payload = const.front_x, const.front_y, const.front_z, const.mass, const.payload_mass
     implement, height, g = const.implement_mass, const.com_height, const.gravity
     along, turn, rate, a_lift, a_tilt = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    gradient(speed, h, along)
-    gradient(yaw, h, turn)
-    gradient(lift, h, rate)
-    gradient(rate, h, a_lift)
-    gradient(tilt, h, rate)
-    gradient(rate, h, a_tilt)
+    backward(speed, h, along)
+    backward(yaw, h, turn)
+    backward(lift, h, rate)
+    backward(rate, h, a_lift)
+    backward(tilt, h, rate)
+    backward(rate, h, a_tilt)
     for i in range(n):
         c, s = math.cos(0.5 * artic[i]), math.sin(0.5 * artic[i])
         across = speed[i] * turn[i]

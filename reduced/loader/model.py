@@ -29,13 +29,13 @@ from ..bondgraph import System
 from .envelope import Profiles
 from .graph import build_graph, table_one
 from .linkage import POSE
-from .loads import LOADS, LoadConstants, loads
+from .loads import LOADS, LoadConstants, backward, loads
 from .operator import Kinematics, Start, kinematics
 from .params import LoaderParams
 from .steering import path, road
 
 DT_MAX = 0.01  # s: RK4 step; the fastest pole (axle limit, ~200 1/s) allows 13 ms; 0.3 % from a 2.5 ms run
-LINKAGE_EVERY = 8  # samples of changing cylinder lengths between exact linkage solutions
+LINKAGE_EVERY = 1  # samples of changing cylinder lengths between exact linkage solutions
 # the tread's sphere rides the terrain on near-rigid contacts (the tyre's compression is its vertical spring, in
 # series): the effective road is the resting sphere's envelope, no static penetration
 RIGID_CONTACT = dict.fromkeys(WHEELS, 0.0)
@@ -218,13 +218,15 @@ class ReducedLoader:
         """The bond graph's inputs on a stretch of the stage grid (step ``h`` s) from the operator inputs ``u``
         (INPUTS arrays); ``grid`` keeps the kinematics for the signals, and its ``"start"`` (a dict, absent from
         t = 0) says where a step interface's stretch starts: ``kinematics`` (:class:`.operator.Start`), ``path``
-        (see :func:`.steering.path`), ``road`` and what a variant keeps; its ``"linkage_every"`` overrides
-        LINKAGE_EVERY."""
+        (see :func:`.steering.path`), ``road`` (:func:`.steering.road`), ``artic_before`` (:meth:`_artic_rate`) and
+        what a variant keeps; its ``"linkage_every"`` overrides LINKAGE_EVERY. Every value on the stretch is causal
+        (from its stage and the ones before), so stretches give what one call on the whole run gives."""
         start = grid.get("start") or {}
         cmd = kinematics(self.params, u, h, start.get("kinematics", Start()))
         link, lift, tilt = self._linkage(cmd.lift_length, cmd.tilt_length, cmd.held, grid.get("linkage_every"))
+        grid["turning"] = turning = self._turning(cmd, h, start.get("artic_before"))
         speed = self._travel_speed(self.travel_ratio * u["speed"], cmd, h, grid)
-        track = path(self.params, speed, cmd.artic, h, start.get("path"))
+        track = path(self.params, speed, cmd.artic, turning, h, start.get("path"))
         height, rate = road(self.profiles, track, h, self.params.tyre_radius, RIGID_CONTACT, start.get("road"))
         grid.update(cmd=cmd, link=link, lift=lift, tilt=tilt, track=track, height=height, speed=speed)
         return self._grid_inputs(cmd, link, track, speed, rate, h, grid)
@@ -280,6 +282,16 @@ class ReducedLoader:
         values = self._loads(cmd, link, track.yaw, speed, h)
         values.update({f"road_rate_{w}": rate[w] for w in WHEELS})
         return values
+
+    @staticmethod
+    def _turning(cmd: Kinematics, h: float, before: tuple[float, float] | None) -> np.ndarray:
+        """The articulation's rate (rad/s) as the path takes it (:func:`.steering.path`): a causal difference
+        (:func:`.loads.backward`) on the grid (step ``h`` s) from ``before``, the articulation two and one stages
+        before the first (None: none, the run's start)."""
+        rate = np.empty(len(cmd.artic))
+        earlier, last = before if before is not None else (math.nan, math.nan)
+        backward(np.ascontiguousarray(cmd.artic, float), h, rate, last, earlier)
+        return rate
 
     def _travel_speed(self, commanded: np.ndarray, cmd: Kinematics, h: float, grid: dict) -> np.ndarray:
         """The rear frame's speed along its path (m/s) for the ``commanded`` one (on the stage grid, step ``h`` s):

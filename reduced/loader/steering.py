@@ -16,7 +16,7 @@ from numba import njit
 from bondbench.mjcf.names import WHEELS
 
 from .envelope import Profiles, envelope
-from .loads import gradient
+from .loads import backward
 from .params import LoaderParams
 
 
@@ -32,32 +32,32 @@ class Path2D:
 
 
 def path(
-    p: LoaderParams, speed: np.ndarray, artic: np.ndarray, h: float, start: tuple[float, ...] | None = None
+    p: LoaderParams,
+    speed: np.ndarray,
+    artic: np.ndarray,
+    artic_rate: np.ndarray,
+    h: float,
+    start: tuple[float, ...] | None = None,
 ) -> Path2D:
-    """Integrate the articulated-steering kinematics for ``speed`` (m/s) and ``artic`` (rad) sampled every h s
-    (trapezoidal rule) from ``start``: x, y (m), yaw (rad) and yaw rate (rad/s) at the first sample (None: the
-    rear frame's origin heading along x, the rate from the first samples)."""
+    """Integrate the articulated-steering kinematics for ``speed`` (m/s), ``artic`` (rad) and its rate
+    ``artic_rate`` (rad/s) sampled every h s (trapezoidal rule) from ``start``: x, y (m) and yaw (rad) at the first
+    sample (None: the rear frame's origin heading along x)."""
     out = np.empty((12, len(speed)))
-    x0, y0, yaw0, rate0 = start if start is not None else (*p.rear_frame_origin[:2], 0.0, math.nan)
-    _integrate(np.ascontiguousarray(speed), np.ascontiguousarray(artic), h, p.lr, p.lf, p.track, x0, y0, yaw0,
-               rate0, out)  # fmt: skip
+    x0, y0, yaw0 = start if start is not None else (*p.rear_frame_origin[:2], 0.0)
+    _integrate(np.ascontiguousarray(speed), np.ascontiguousarray(artic), np.ascontiguousarray(artic_rate), h, p.lr,
+               p.lf, p.track, x0, y0, yaw0, out)  # fmt: skip
     wheels = {w: (out[3 + 2 * k], out[4 + 2 * k]) for k, w in enumerate(WHEELS)}
     return Path2D(out[0], out[1], out[2], wheels, out[11])
 
 
 @njit(cache=True)
-def _integrate(speed, artic, h, lr, lf, track, x0, y0, yaw0, rate0, out) -> None:
-    """Rows of ``out``: x, y, yaw, then (x, y) of the wheels fl, fr, rl, rr, then the yaw rate; ``rate0`` (NaN:
-    computed) is the yaw rate at the first sample."""
+def _integrate(speed, artic, artic_rate, h, lr, lf, track, x0, y0, yaw0, out) -> None:
+    """Rows of ``out``: x, y, yaw, then (x, y) of the wheels fl, fr, rl, rr, then the yaw rate (each sample's from
+    that sample alone)."""
     n = speed.shape[0]
     x, y, yaw, last = x0, y0, yaw0, 0.0
     for k in range(n):
-        # dalpha/dt by central differences (one-sided at the ends), as np.gradient
-        lo, hi = max(k - 1, 0), min(k + 1, n - 1)
-        rate = (artic[hi] - artic[lo]) / ((hi - lo) * h) if hi > lo else 0.0
-        now = (speed[k] * math.sin(artic[k]) - lf * rate) / (lr * math.cos(artic[k]) + lf)
-        if k == 0 and not math.isnan(rate0):
-            now = rate0
+        now = (speed[k] * math.sin(artic[k]) - lf * artic_rate[k]) / (lr * math.cos(artic[k]) + lf)
         if k > 0:
             step = 0.5 * h
             yaw_new = yaw + step * (last + now)
@@ -82,11 +82,12 @@ def road(
     h: float,
     radius: dict[str, float],
     compression: dict[str, float],
-    start: dict[str, float] | None = None,
+    start: dict[str, tuple[float, float]] | None = None,
 ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     """Effective road height (m) under each wheel (see :mod:`.loader_envelope`) for its tyre ``radius`` and
-    static ``compression`` (m), and its rate along the path (m/s, central differences); zero without bumps.
-    ``start``: each wheel's effective road (m) one sample before the first, where its search starts (None: flat)."""
+    static ``compression`` (m), and its rate along the path (m/s, causal differences, :func:`.loads.backward`);
+    zero without bumps. ``start``: each wheel's effective road (m) two and one samples before the first (None:
+    none, a flat start), the search starting from the second."""
     n = len(track.x)
     if not len(profiles.x):
         zero = np.zeros(n)
@@ -96,14 +97,15 @@ def road(
     z, rate = np.empty((len(WHEELS), n)), np.empty((len(WHEELS), n))
     radii = np.array([radius[w] for w in WHEELS])
     depths = np.array([compression[w] for w in WHEELS])
-    z0 = np.array([start[w] if start else math.nan for w in WHEELS])
-    _roads(profiles.x, profiles.z, profiles.y_low, profiles.y_high, xs, ys, radii, depths, h, z0, z, rate)
+    before = np.array([start[w] if start else (math.nan, math.nan) for w in WHEELS])
+    _roads(profiles.x, profiles.z, profiles.y_low, profiles.y_high, xs, ys, radii, depths, h, before, z, rate)
     return dict(zip(WHEELS, z, strict=True)), dict(zip(WHEELS, rate, strict=True))
 
 
 @njit(cache=True)
-def _roads(px, pz, ylo, yhi, xs, ys, radii, depths, h, z0, z, rate) -> None:
-    """Rows of ``z`` and ``rate``: each wheel's effective road and its rate, one envelope pass per wheel."""
+def _roads(px, pz, ylo, yhi, xs, ys, radii, depths, h, before, z, rate) -> None:
+    """Rows of ``z`` and ``rate``: each wheel's effective road and its rate, one envelope pass per wheel; rows of
+    ``before``: each wheel's road two and one samples before (NaN: none)."""
     for w in range(xs.shape[0]):
-        envelope(px, pz, ylo, yhi, xs[w], ys[w], radii[w], depths[w], z[w], z0[w])
-        gradient(z[w], h, rate[w])
+        envelope(px, pz, ylo, yhi, xs[w], ys[w], radii[w], depths[w], z[w], before[w, 1])
+        backward(z[w], h, rate[w], before[w, 1], before[w, 0])

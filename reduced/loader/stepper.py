@@ -9,21 +9,17 @@ outputs at each period's end: a period taken reads them, and a lever change star
 (:meth:`~.model.ReducedLoader._grid_signals` and :meth:`~.model.ReducedLoader._state_signals`) on every period of
 the stretch at once, when first asked for: a held-lever step costs the pipeline's, the run's and the signals' calls
 once per stretch. Lever ``k`` acts on the stages of period ``k``, ``(kP, (k+1)P]``, the first stage of the run on
-lever 0. A stretch starts two stages before a
-period (the recursions of the operator, drives, path, speed lag and road search continue from the last stretch's
-values there, :class:`.operator.Start`) and runs AHEAD stages past the last period it covers with the levers
-held, so the central differences of the pipeline are interior at every stage a period integrates. A lever change
-starts a stretch of one period; while the levers stay, each new stretch covers twice as many (the pipeline's cost
-is mostly per call), and the values are the same as one stretch a period would give.
+lever 0, as in the batch run of the same lever samples.
 
-Against the batch run of the same lever samples (:meth:`~.model.ReducedLoader.simulate`) what differs is what
-the batch sees ahead. Its central differences at a period's last stage take the next period's lever (a speed
-step, a release's jump of the linkage): that stage ends one period (RK4's k4) and starts the next (k1), and the
-stepper, causal, learns the lever only for the second; it adds what the first missed to the second (k1 takes
-2 u_new - u_old), so a lever step's impulse is the batch's and only its timing within the step differs. And the
-batch solves its linkage on every LINKAGE_EVERY-th stage of the whole run and interpolates between; the stepper
-solves it on every stage of its stretch. Measured on the built-in scenarios in the README ("Step by step");
-tests/test_loader_step.py holds the exact cases.
+The pipeline is causal: every value at a stage comes from that stage and the ones before it (its rates are
+backward differences, :func:`.loads.backward`, or the drives' own rates, and its linkage is solved on every
+stage), so a stretch gives what the batch run (:meth:`~.model.ReducedLoader.simulate`) gives on the same stages.
+A stretch starts BACK stages before its first period (the recursions of the operator, drives, path, speed lag and
+road search continue from the last stretch's values there, :class:`.operator.Start`, and the rates' differences
+have the stages they reach back to) and ends at its last period's end. A lever change starts a stretch of one
+period; while the levers stay, each new stretch covers twice as many (the pipeline's cost is mostly per call),
+and the values are the same as one stretch a period would give. tests/test_loader_step.py checks the batch
+run's samples to 1e-9 with lever ramps and a payload release.
 """
 
 from __future__ import annotations
@@ -42,9 +38,7 @@ from .operator import Start
 
 SIGNAL_NAMES = names_of(SIGNALS)
 MAX_BLOCK = 64  # periods a stretch covers at most while the levers stay
-BACK = 2  # stages of the last stretch the next one starts from (central differences of rates: two)
-AHEAD = 4  # stages past the period's end, the lever held (the extended variant's passes on bumps move its one-sided
-# end a stage in each: central differences of rates need two, each of two passes one more)
+BACK = 4  # stages of the last stretch the next one starts from (a rate's difference reaches two back, its rate's four)
 
 
 class ReducedLoaderStepper:
@@ -116,30 +110,24 @@ class ReducedLoaderStepper:
 
     def _run(self, begin: int) -> None:
         """A new stretch from the period starting at stage ``begin`` (a global index) and the run of the bond graph
-        over its periods from the present state. The stretch's first stage ended the last period too, before it:
-        it adds what the last stretch's value there missed (the class docstring)."""
-        ended = self._values[begin - self._first].copy() if self._values is not None else None
+        over its periods from the present state."""
         self._stretch(begin)
-        two_n = 2 * self.steps
         row = begin - self._first
-        rows = self._values[row : row + self._block * two_n + 1]
-        if ended is not None:
-            rows = rows.copy()
-            rows[0] += rows[0] - ended
+        rows = self._values[row : row + self._block * 2 * self.steps + 1]
         xs, ys, error = self.loader.system.advance(self._x.copy(), rows, self.dt, self._block * self.steps,
                                                    self.steps, self.time)  # fmt: skip
         self._span, self._read_span = (self._k, xs, ys, error), None
 
     def _stretch(self, begin: int) -> None:
-        """The stage inputs from two stages before ``begin`` (a global stage index) for as many periods as the
-        levers have stayed (doubling up to MAX_BLOCK: they are what a stretch a period would give) and AHEAD
-        stages more, the stretch's recursions started from the last stretch's values."""
+        """The stage inputs from BACK stages before ``begin`` (a global stage index) for as many periods as the
+        levers have stayed (doubling up to MAX_BLOCK: they are what a stretch a period would give), the stretch's
+        recursions started from the last stretch's values."""
         self._block = 1 if self._changed else min(2 * self._block, MAX_BLOCK)
         self._changed = False
         two_n = 2 * self.steps
         first = max(begin - BACK, 0)
         covered = begin + self._block * two_n
-        size = covered + AHEAD - first + 1
+        size = covered - first + 1
         u = {k: np.full(size, v) for k, v in self._levers.items()}
         grid: dict = {"linkage_every": 1}  # a stretch is short: its linkage solved on every stage
         if self._u is not None:
@@ -159,7 +147,7 @@ class ReducedLoaderStepper:
         self._grid, self._u, self._first, self._covered = grid, u, first, covered
 
     def _start(self, j: int) -> dict:
-        """Where the next stretch starts: the last stretch's values at its sample ``j`` (and ``j - 1``)."""
+        """Where the next stretch starts: the last stretch's values at its sample ``j`` (and the two before)."""
         g = self._grid
         cmd, track = g["cmd"], g["track"]
         start = {
@@ -171,8 +159,9 @@ class ReducedLoaderStepper:
                 tilt_extension=float(cmd.extension[1][j]),
                 tilt=float(cmd.followed[1][j]),
             ),
+            "artic_before": (float(cmd.artic[j - 2]), float(cmd.artic[j - 1])),
             "path": _path_at(track, j),
-            "road": {w: float(g["height"][w][j - 1]) for w in WHEELS},
+            "road": _roads_before(g["height"], j),
             "speed": float(g["speed"][j]),
             "held": bool(cmd.held[j - 1]),
         }
@@ -181,10 +170,9 @@ class ReducedLoaderStepper:
         if "passes" in g:  # a variant's fixed-point passes on bumps (the extended one's path speed)
             start["first_speed"] = float(g["first_speed"][j])
             start["passes"] = [
-                {"path": _path_at(p["track"], j), "road": {w: float(p["height"][w][j - 1]) for w in WHEELS},
-                 "speed": float(p["speed"][j]), "flank": float(p["flank"][j])}
+                {"path": _path_at(p["track"], j), "road": _roads_before(p["height"], j), "speed": float(p["speed"][j])}
                 for p in g["passes"]
-            ]  # fmt: skip
+            ]
         return start
 
     def _read(self, poses: bool) -> tuple[dict, dict | None]:
@@ -239,6 +227,11 @@ class ReducedLoaderStepper:
         return {k: v.copy() for k, v in self._read(True)[1].items()}
 
 
-def _path_at(track, j: int) -> tuple[float, float, float, float]:
-    """A path's start at its sample ``j``: x, y (m), yaw (rad), yaw rate (rad/s) (see :func:`.steering.path`)."""
-    return float(track.x[j]), float(track.y[j]), float(track.yaw[j]), float(track.yaw_rate[j])
+def _path_at(track, j: int) -> tuple[float, float, float]:
+    """A path's start at its sample ``j``: x, y (m), yaw (rad) (see :func:`.steering.path`)."""
+    return float(track.x[j]), float(track.y[j]), float(track.yaw[j])
+
+
+def _roads_before(height: dict[str, np.ndarray], j: int) -> dict[str, tuple[float, float]]:
+    """Each wheel's effective road (m) two and one samples before sample ``j`` (see :func:`.steering.road`)."""
+    return {w: (float(height[w][j - 2]), float(height[w][j - 1])) for w in WHEELS}
