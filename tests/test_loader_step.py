@@ -1,11 +1,9 @@
 """The loader's step interfaces against its batch path, levers sampled once per period.
 
 Full model: identical samples and poses on a lift/unload and a turning scenario. Reduced model (both variants):
-to 1e-9 relative where the batch run does not look ahead of the present lever (reduced/loader/stepper.py):
-levers held through a turn and over a bump, and a lift/unload scenario with the linkage solved on every stage (the batch
-interpolates between every LINKAGE_EVERY-th stage of the whole run, which no stepper can know in advance); for
-the extended variant up to the release (its centre-of-mass rate at the stage before a release takes the linkage's
-jump at the release from the next period's lever).
+to 1e-9 relative everywhere (its stage-input pipeline is causal, reduced/loader/stepper.py): levers held through a
+turn and over a bump, the speed and steering ramps of a turn, a lift ramp with the payload's release, and the work
+cycle's lever ramps, release and bucket moves.
 """
 
 from dataclasses import replace
@@ -17,7 +15,6 @@ from bondbench.compare.loader import runs
 from bondbench.compare.registry import builtin
 from bondbench.mjcf.errors import BondbenchError, SimulationError
 from bondbench.mjcf.loader.names import INPUTS
-from bondbench.reduced.loader import model as reduced_model
 from bondbench.reduced.loader.stepper import ReducedLoaderStepper
 
 FLOOR = 1e-12  # nominal floor (SI units) for signals at round-off (roll on a straight path ~1e-17)
@@ -84,31 +81,33 @@ def test_full_loader_step_is_the_batch_loop(scenario):
         assert signals["load_z"][-1] < signals["load_z"][0] - 0.1
 
 
-def _compare_reduced(scenario, variant: str, period: float, until: float | None = None) -> None:
-    """Stepper vs batch up to ``until`` s (None: the end), the batch run a few periods longer (its central
-    differences are one-sided at its end)."""
+def _work_cycle():
+    """loader_work_cycle to 22 s: lever ramps of every kind (speed, lift, steering, tilt) and the payload's
+    release."""
+    return replace(builtin()["loader_work_cycle"], duration=22.0)
+
+
+def _compare_reduced(scenario, variant: str, period: float) -> None:
+    """Stepper vs batch on the same lever samples, each held over its period."""
     loader = runs.reduced_loader(None, runs.bumps(scenario), variant)
-    longer = replace(scenario, duration=scenario.duration + 4 * period)
-    levers = _levers(longer, period)
+    levers = _levers(scenario, period)
     n = len(levers["steer"])
 
     def held(t):  # lever k on (k P, (k + 1) P], lever 0 at t = 0
         k = np.clip(np.ceil(np.asarray(t) / period - 1e-9).astype(int) - 1, 0, n - 1)
         return {name: levers[name][k] for name in INPUTS}
 
-    batch = loader.simulate(held, longer.duration, 1.0 / period)
-    keep = int(round(scenario.duration / period))
+    batch = loader.simulate(held, scenario.duration, 1.0 / period)
     stepper = ReducedLoaderStepper(loader, period)
-    signals, poses = _stepped(stepper, {k: v[:keep] for k, v in levers.items()})
+    signals, poses = _stepped(stepper, levers)
     assert stepper.time == pytest.approx(scenario.duration)
-    last = keep if until is None else int(round(until / period))
-    # the first sample is the machine at rest before any lever (the batch's already sees lever 0's rates)
-    rows = slice(1, last + 1)
+    # the first sample is the machine at rest before any lever (the batch's already reads lever 0)
+    rows = slice(1, None)
     for name, values in batch.signals.items():
-        scale = max(float(np.abs(values[: keep + 1]).max()), 1e-12)
+        scale = max(float(np.abs(values).max()), 1e-12)
         np.testing.assert_allclose(signals[name][rows], values[rows], rtol=0, atol=1e-9 * scale + FLOOR, err_msg=name)
     for name, values in batch.poses.items():
-        scale = float(np.abs(values[: keep + 1]).max())
+        scale = float(np.abs(values).max())
         np.testing.assert_allclose(poses[name][rows], values[rows], rtol=0, atol=1e-9 * scale, err_msg=name)
 
 
@@ -124,11 +123,14 @@ def test_reduced_loader_step_matches_batch_over_a_bump(variant):
 
 
 @pytest.mark.parametrize("variant", ["extended", "paper"])
-def test_reduced_loader_step_matches_batch_lift_unload(variant, monkeypatch):
-    monkeypatch.setattr(reduced_model, "LINKAGE_EVERY", 1)
-    scenario = _lift_unload()
-    until = None if variant == "paper" else scenario.options.unload_time - 0.01  # the last sample before it
-    _compare_reduced(scenario, variant, 0.01, until)
+@pytest.mark.parametrize("scenario", [_lift_unload, _turn, _work_cycle], ids=["lift_unload", "turn", "work_cycle"])
+def test_reduced_loader_step_matches_batch_with_lever_ramps_and_a_release(scenario, variant):
+    """Lever ramps (speed, steering, lift, tilt) and the payload's release: the batch run's samples to 1e-9."""
+    s, period = scenario(), 0.01 if scenario is not _work_cycle else 0.02
+    levers = _levers(s, period)
+    assert levers["unload"].max() == 1.0 or scenario is _turn
+    assert np.ptp(levers["lift_lever"]) > 0.5 or np.ptp(levers["steer"]) > 0.1
+    _compare_reduced(s, variant, period)
 
 
 def test_reduced_signals_move_as_commanded():

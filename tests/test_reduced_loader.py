@@ -342,3 +342,23 @@ def test_acceleration_pitches_the_nose_up_and_shifts_load_rearwards(reduced):
     base = p.anchors["fl"][0] - p.anchors["rl"][0]
     transfer = p.mass * accel * reduced.travel_ratio * p.com[2] / base
     assert front[0] - front[ramp].mean() == pytest.approx(transfer, rel=0.05)
+
+
+def test_linkage_rates_and_holding_pushes_are_the_poses_derivatives(reduced):
+    """The closed-form derivatives of the load and implement points by each cylinder length are central
+    differences of the solved poses (1 um), and the holding pushes are the weights' virtual work on them."""
+    lk = reduced.params.linkage
+    lift = lk.lift_length0 + np.linspace(0.0, 0.3, 40)
+    tilt = lk.tilt_length0 + np.linspace(0.0, -0.4, 40)
+    rows = lk.solve_with_rates(lift, tilt)
+    step = 1e-6
+    for j, (dl, dt) in enumerate(((step, 0.0), (0.0, step))):
+        up, down = lk.solve(lift + dl, tilt + dt), lk.solve(lift - dl, tilt - dt)
+        for r, name in enumerate(("load_x", "load_z", "implement_x", "implement_z")):
+            np.testing.assert_allclose(rows[8 + 4 * j + r], (up[name] - down[name]) / (2 * step), atol=1e-6, rtol=0)
+    mass, g = 2000.0, 9.81
+    push_lift, push_tilt = lk.holding_forces(lift, tilt, np.full(40, mass), g)
+    implement = (lk.boom_mass + lk.bucket_mass) * g
+    np.testing.assert_allclose(push_lift, mass * g * rows[9] + implement * rows[11], rtol=1e-12)
+    np.testing.assert_allclose(push_tilt, mass * g * rows[13] + implement * rows[15], rtol=1e-12)
+    assert push_lift.min() > 0.0  # holding the boom up pushes the lift cylinders

@@ -433,7 +433,7 @@ class ExtendedLoader(ReducedLoader):
     def _rest(p: LoaderParams) -> tuple[np.ndarray, np.ndarray]:
         """The home pose's linkage rows (POSE then RATES) and the payload held, one sample."""
         lk = p.linkage
-        link = lk.solve_with_rates(np.array([lk.lift_length0]), np.array([lk.tilt_length0]), 1e-4)
+        link = lk.solve_with_rates(np.array([lk.lift_length0]), np.array([lk.tilt_length0]))
         return link, np.ones(1, bool)
 
     def _mass_properties(self, p: LoaderParams, artic: np.ndarray, link: np.ndarray, held: np.ndarray) -> dict:

@@ -137,31 +137,45 @@ class Linkage:
         _solve(self.geometry, np.ravel(lift), np.ravel(tilt), out)
         return {name: out[k].reshape(lift.shape) for k, name in enumerate(POSE)}
 
-    def solve_with_rates(self, lift_length: np.ndarray, tilt_length: np.ndarray, step: float) -> np.ndarray:
+    def solve_with_rates(self, lift_length: np.ndarray, tilt_length: np.ndarray) -> np.ndarray:
         """:meth:`solve` for 1-D arrays of cylinder lengths (m) as rows ``POSE`` followed by the rows ``RATES``:
-        the derivatives of the load and implement points by the lift and then the tilt length (m/m, central
-        differences of ``step`` m)."""
-        out = np.empty((len(POSE) + len(RATES), len(lift_length)))
-        _solve_with_rates(self.geometry, np.ascontiguousarray(lift_length, float),
-                          np.ascontiguousarray(tilt_length, float), step, out)  # fmt: skip
+        the derivatives of the load and implement points by the lift and then the tilt length (m/m, in closed form
+        through the circle intersections)."""
+        lift = np.ascontiguousarray(lift_length, float)
+        out = np.empty((len(POSE) + len(RATES), len(lift)))
+        _solve_with_rates(self.geometry, lift, np.ascontiguousarray(tilt_length, float), out)
         return out
 
     def holding_forces(
         self, lift_length: np.ndarray, tilt_length: np.ndarray, payload_mass: np.ndarray, gravity: float
     ) -> tuple[np.ndarray, np.ndarray]:
         """Push (N) each cylinder needs to hold the implement and ``payload_mass`` (kg) still: dV/dL of their
-        potential energy, by virtual work (central differences, 0.1 mm)."""
+        potential energy, by virtual work (the heights' derivatives of :meth:`solve_with_rates`)."""
         lift, tilt, mass = (np.ravel(np.asarray(v, float)) for v in np.broadcast_arrays(lift_length, tilt_length,
                                                                                           payload_mass))  # fmt: skip
         out = np.empty((2, lift.size))
         _holding(self.geometry, lift, tilt, mass * gravity, gravity, out)
         return out[0], out[1]
 
+    def loaded(self, lift_length: np.ndarray, tilt_length: np.ndarray, payload_mass: np.ndarray, gravity: float,
+               stiffness: tuple[float, float], lift_stops: tuple[float, float],
+               tilt_stops: tuple[float, float]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+        """The linkage under its loads for commanded cylinder lengths (m) and the ``payload_mass`` held (kg, each
+        sample's): each cylinder shortened by its holding push (:meth:`holding_forces`) over its ``stiffness``
+        (lift, tilt, N/m), not past its stops (min, max, m), then :meth:`solve_with_rates`. Returns those rows and
+        the loaded lift and tilt lengths (m), each sample from its own lengths alone (a sample like the one
+        before is copied)."""
+        n = len(lift_length)
+        out, lengths = np.empty((len(POSE) + len(RATES), n)), np.empty((2, n))
+        _loaded(self.geometry, np.ascontiguousarray(lift_length, float), np.ascontiguousarray(tilt_length, float),
+                np.ascontiguousarray(payload_mass, float) * gravity, gravity, *stiffness, *lift_stops, *tilt_stops,
+                out, lengths)  # fmt: skip
+        return out, lengths[0], lengths[1]
+
 
 POSE = ("boom", "bucket", "boom_angle", "bucket_angle", "load_x", "load_z", "implement_x", "implement_z")
 POINTS = ("load_x", "load_z", "implement_x", "implement_z")  # the POSE rows that move with the cylinders
 RATES = tuple(f"{k}_per_{n}" for n in ("lift", "tilt") for k in POINTS)
-STEP = 1e-4  # m, virtual displacement of the holding forces
 
 
 def _angle(v: np.ndarray) -> float:
@@ -230,18 +244,50 @@ def _fill(g: np.void, lift: float, tilt: float, out: np.ndarray, i: int) -> None
 
 
 @njit(cache=True)
-def _solve_with_rates(geometry: np.ndarray, lift: np.ndarray, tilt: np.ndarray, step: float, out: np.ndarray) -> None:
-    """POSE rows, then the central differences of the POINTS (POSE rows 4-7) by lift and by tilt."""
+def _arm_rate(t: np.void, length: float) -> float:
+    """d :func:`_turn` / d length (rad/m): the arm's angle against its pin's distance from the base."""
+    q = (t.arm * t.arm + t.base * t.base - length * length) / (2.0 * t.arm * t.base)
+    return t.side * length / (t.arm * t.base * math.sqrt(1.0 - q * q))
+
+
+@njit(cache=True)
+def _pose_rates(g: np.void, lift: float, tilt: float, out: np.ndarray, i: int) -> None:
+    """Column ``i`` of the POSE and RATES rows of ``out`` for one pair of lengths: :func:`_fill`, then the load and
+    implement points' derivatives by the lengths through the chain of circle intersections (the boom turns with
+    the lift length alone, the bucket on the boom with the tilt length alone)."""
+    _fill(g, lift, tilt, out, i)
+    boom_rate = _arm_rate(g.lift, lift)  # rad/m
+    crank = _turn(g.tilt, tilt)
+    c, s = math.cos(crank), math.sin(crank)
+    ex = g.crank_pivot.x + c * g.crank_link.x - s * g.crank_link.z - g.bucket_pin.x
+    ez = g.crank_pivot.z + s * g.crank_link.x + c * g.crank_link.z - g.bucket_pin.z
+    dex, dez = -s * g.crank_link.x - c * g.crank_link.z, c * g.crank_link.x - s * g.crank_link.z  # per crank rad
+    b = g.bucket
+    d2 = ex * ex + ez * ez
+    d = math.sqrt(d2)
+    q = (b.arm * b.arm + d2 - g.link_length * g.link_length) / (2.0 * b.arm * d)
+    dq = (d2 - b.arm * b.arm + g.link_length * g.link_length) / (2.0 * b.arm * d2)  # dq / d(distance)
+    per_crank = (ex * dez - ez * dex) / d2 - b.side * dq * (ex * dex + ez * dez) / d / math.sqrt(1.0 - q * q)
+    bucket_rate = per_crank * _arm_rate(g.tilt, tilt)  # rad/m
+    # a point p turned by the boom about its pivot moves along perp(p - pivot) per boom rad; turned by the bucket
+    # about its pin (on the boom), along the boom's turn of perp(p - pin)
+    o, co, so = g.boom_pivot, math.cos(out[0, i]), math.sin(out[0, i])
+    cb, sb = math.cos(out[1, i]), math.sin(out[1, i])
+    share = g.bucket_mass / (g.boom_mass + g.bucket_mass)
+    for r, (px, pz, weight) in enumerate(((g.payload.x, g.payload.z, 1.0), (g.bucket_com.x, g.bucket_com.z, share))):
+        lx, lz = weight * (-(sb * px + cb * pz)), weight * (cb * px - sb * pz)  # perp(R(bucket) p), boom frame
+        out[8 + 2 * r, i] = -(out[5 + 2 * r, i] - o.z) * boom_rate
+        out[9 + 2 * r, i] = (out[4 + 2 * r, i] - o.x) * boom_rate
+        out[12 + 2 * r, i] = (co * lx - so * lz) * bucket_rate
+        out[13 + 2 * r, i] = (so * lx + co * lz) * bucket_rate
+
+
+@njit(cache=True)
+def _solve_with_rates(geometry: np.ndarray, lift: np.ndarray, tilt: np.ndarray, out: np.ndarray) -> None:
+    """POSE rows, then the derivatives of the POINTS (POSE rows 4-7) by lift and by tilt (:func:`_pose_rates`)."""
     g = geometry[0]
-    up, down = np.empty((8, 1)), np.empty((8, 1))
     for i in range(lift.shape[0]):
-        _fill(g, lift[i], tilt[i], out, i)
-        for j in range(2):
-            d1, d2 = (step, 0.0) if j == 0 else (0.0, step)
-            _fill(g, lift[i] + d1, tilt[i] + d2, up, 0)
-            _fill(g, lift[i] - d1, tilt[i] - d2, down, 0)
-            for r in range(4):
-                out[8 + 4 * j + r, i] = (up[4 + r, 0] - down[4 + r, 0]) / (2.0 * step)
+        _pose_rates(g, lift[i], tilt[i], out, i)
 
 
 @njit(cache=True)
@@ -250,10 +296,33 @@ def _holding(
 ) -> None:
     """Rows of ``out``: the lift and the tilt cylinder's holding push (N) for payload weights ``payload`` (N)."""
     g = geometry[0]
-    implement = (g.boom_mass + g.bucket_mass) * gravity
+    rows = np.empty((16, 1))
     for i in range(lift.shape[0]):
-        for j in range(2):
-            dl, dt = (STEP, 0.0) if j == 0 else (0.0, STEP)
-            _, _, _, up, _, iu = _pose(g, lift[i] + dl, tilt[i] + dt)
-            _, _, _, down, _, idn = _pose(g, lift[i] - dl, tilt[i] - dt)
-            out[j, i] = (payload[i] * (up - down) + implement * (iu - idn)) / (2.0 * STEP)
+        _pose_rates(g, lift[i], tilt[i], rows, 0)
+        out[0, i], out[1, i] = _pushes(g, rows, payload[i], gravity)
+
+
+@njit(cache=True)
+def _pushes(g: np.void, rows: np.ndarray, payload: float, gravity: float) -> tuple[float, float]:
+    """The lift and tilt holding pushes (N) from column 0 of :func:`_pose_rates`'s ``rows``: the payload's weight
+    ``payload`` (N) and the implement's times their heights' derivatives by each length (virtual work)."""
+    implement = (g.boom_mass + g.bucket_mass) * gravity
+    return (payload * rows[9, 0] + implement * rows[11, 0], payload * rows[13, 0] + implement * rows[15, 0])
+
+
+@njit(cache=True)
+def _loaded(geometry, lift, tilt, payload, gravity, k_lift, k_tilt, lift_low, lift_high, tilt_low, tilt_high, out,
+            lengths) -> None:  # fmt: skip
+    """:meth:`Linkage.loaded`, a sample at a time (``payload``: the weight held, N)."""
+    g = geometry[0]
+    rows = np.empty((16, 1))
+    for i in range(lift.shape[0]):
+        if i > 0 and lift[i] == lift[i - 1] and tilt[i] == tilt[i - 1] and payload[i] == payload[i - 1]:
+            out[:, i] = out[:, i - 1]
+            lengths[:, i] = lengths[:, i - 1]
+            continue
+        _pose_rates(g, lift[i], tilt[i], rows, 0)
+        f_lift, f_tilt = _pushes(g, rows, payload[i], gravity)
+        lengths[0, i] = min(max(lift[i] - f_lift / k_lift, lift_low), lift_high)
+        lengths[1, i] = min(max(tilt[i] - f_tilt / k_tilt, tilt_low), tilt_high)
+        _pose_rates(g, lengths[0, i], lengths[1, i], out, i)

@@ -35,11 +35,9 @@ from .params import LoaderParams
 from .steering import path, road
 
 DT_MAX = 0.01  # s: RK4 step; the fastest pole (axle limit, ~200 1/s) allows 13 ms; 0.3 % from a 2.5 ms run
-LINKAGE_EVERY = 1  # samples of changing cylinder lengths between exact linkage solutions
 # the tread's sphere rides the terrain on near-rigid contacts (the tyre's compression is its vertical spring, in
 # series): the effective road is the resting sphere's envelope, no static penetration
 RIGID_CONTACT = dict.fromkeys(WHEELS, 0.0)
-JACOBIAN_STEP = 1e-4  # m of cylinder length: central differences of the load and implement points
 
 
 class ReducedLoader:
@@ -141,36 +139,15 @@ class ReducedLoader:
         return x
 
     # --- simulation --------------------------------------------------------------------------------
-    def _linkage(
-        self, lift: np.ndarray, tilt: np.ndarray, held: np.ndarray, every: int | None = None
-    ) -> tuple[np.ndarray, ...]:
-        """Linkage solution for commanded cylinder lengths (m): each cylinder shortened by its holding force over
-        its stiffness (but not past its end stops), then solved. Returns the rows POSE and RATES of
-        :meth:`Linkage.solve_with_rates` and the lift and tilt cylinder lengths as loaded (m).
-
-        The pose changes only where a length does, and smoothly: it is solved on every LINKAGE_EVERY-th (or
-        ``every``-th) sample of change (and both sides of a release) and interpolated between (error ~1e-6 m at
-        0.3 m/s pistons).
-        """
-        p, lk = self.params, self.params.linkage
-        change = np.ones(len(lift), bool)
-        change[1:] = (lift[1:] != lift[:-1]) | (tilt[1:] != tilt[:-1]) | (held[1:] != held[:-1])
-        first, run = np.flatnonzero(change), np.cumsum(change) - 1
-        mass = p.payload_mass * held[first]
-        steps = np.flatnonzero(np.diff(mass))
-        at = np.arange(0, len(first), every or LINKAGE_EVERY)
-        at = np.unique(np.concatenate([at, [len(first) - 1], steps, steps + 1]))
-        l1, l2 = lift[first[at]], tilt[first[at]]
-        f1, f2 = lk.holding_forces(l1, l2, mass[at], p.gravity)
-        drives = p.drives
-        l1 = np.clip(l1 - f1 / drives.lift_stiffness, *self._lift_stops)
-        l2 = np.clip(l2 - f2 / drives.tilt_stiffness, *self._tilt_stops)
-        solved = lk.solve_with_rates(l1, l2, JACOBIAN_STEP)
-        if len(at) == len(first):
-            return solved[:, run], l1[run], l2[run]
-        idx = np.arange(len(first))
-        solved = np.array([np.interp(idx, at, v) for v in solved])
-        return solved[:, run], np.interp(idx, at, l1)[run], np.interp(idx, at, l2)[run]
+    def _linkage(self, lift: np.ndarray, tilt: np.ndarray, held: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Linkage solution for commanded cylinder lengths (m) on every sample: each cylinder shortened by its
+        holding force over its stiffness (but not past its end stops), then solved. Returns the rows POSE and RATES
+        of :meth:`Linkage.solve_with_rates` and the lift and tilt cylinder lengths as loaded (m)
+        (:meth:`Linkage.loaded`)."""
+        p = self.params
+        stiffness = (p.drives.lift_stiffness, p.drives.tilt_stiffness)
+        return p.linkage.loaded(lift, tilt, p.payload_mass * held, p.gravity, stiffness, self._lift_stops,
+                                self._tilt_stops)  # fmt: skip
 
     def _loads(self, cmd: Kinematics, link: np.ndarray, yaw: np.ndarray, speed: np.ndarray, h: float) -> dict:
         """The bond graph's inputs LOADS (name -> array) on the grid (step ``h`` s) from the operator commands, the
@@ -219,11 +196,11 @@ class ReducedLoader:
         (INPUTS arrays); ``grid`` keeps the kinematics for the signals, and its ``"start"`` (a dict, absent from
         t = 0) says where a step interface's stretch starts: ``kinematics`` (:class:`.operator.Start`), ``path``
         (see :func:`.steering.path`), ``road`` (:func:`.steering.road`), ``artic_before`` (:meth:`_artic_rate`) and
-        what a variant keeps; its ``"linkage_every"`` overrides LINKAGE_EVERY. Every value on the stretch is causal
+        what a variant keeps. Every value on the stretch is causal
         (from its stage and the ones before), so stretches give what one call on the whole run gives."""
         start = grid.get("start") or {}
         cmd = kinematics(self.params, u, h, start.get("kinematics", Start()))
-        link, lift, tilt = self._linkage(cmd.lift_length, cmd.tilt_length, cmd.held, grid.get("linkage_every"))
+        link, lift, tilt = self._linkage(cmd.lift_length, cmd.tilt_length, cmd.held)
         grid["turning"] = turning = self._turning(cmd, h, start.get("artic_before"))
         speed = self._travel_speed(self.travel_ratio * u["speed"], cmd, h, grid)
         track = path(self.params, speed, cmd.artic, turning, h, start.get("path"))

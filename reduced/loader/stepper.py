@@ -129,7 +129,7 @@ class ReducedLoaderStepper:
         covered = begin + self._block * two_n
         size = covered - first + 1
         u = {k: np.full(size, v) for k, v in self._levers.items()}
-        grid: dict = {"linkage_every": 1}  # a stretch is short: its linkage solved on every stage
+        grid: dict = {}
         if self._u is not None:
             j = first - self._first  # the new stretch's first stage in the last one
             keep = begin - first + 1  # stages up to the period's start: the last levers'
