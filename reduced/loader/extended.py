@@ -571,8 +571,8 @@ class ExtendedLoader(ReducedLoader):
         if np.any(~cmd.held):
             jump = (grid.get("start") or {}).get("release_jump")  # a step interface's stretch after the release
             if jump is None:
-                held_props = self._mass_properties(p, cmd.artic, link, np.ones(len(cmd.held), bool))
-                jump = (held_props["com"] - com)[np.argmax(~cmd.held)]
+                at = slice(k := int(np.argmax(~cmd.held)), k + 1)  # the release's sample, the payload still in
+                jump = (self._mass_properties(p, cmd.artic[at], link[:, at], np.ones(1, bool))["com"] - com[at])[0]
             grid["release_jump"] = jump
             smooth = np.where(cmd.held[:, None], com, com + jump)
         grid["com"], grid["jump"] = smooth, com - smooth
