@@ -196,18 +196,38 @@ def _turn(t: np.void, length: float) -> float:
 
 
 @njit(cache=True)
-def _pose(g: np.void, lift: float, tilt: float):
-    """Boom and bucket rotations (rad) and the load and implement points (x, z, m) for one pair of lengths, from
-    the :data:`GEOMETRY` record ``g``."""
-    boom = _turn(g.lift, lift)
+def _bucket(g: np.void, tilt: float) -> tuple[float, float]:
+    """The bucket's rotation on the boom (rad) for a tilt length (m), from the :data:`GEOMETRY` record ``g``, and its
+    derivative by the tilt length (rad/m, through the crank's and the four-bar's circle intersections)."""
     crank = _turn(g.tilt, tilt)
+    if tilt != tilt or crank != crank:
+        return np.nan, np.nan
     c, s = math.cos(crank), math.sin(crank)
     ex = g.crank_pivot.x + c * g.crank_link.x - s * g.crank_link.z - g.bucket_pin.x  # crank link pin from bucket pin
     ez = g.crank_pivot.z + s * g.crank_link.x + c * g.crank_link.z - g.bucket_pin.z
-    if lift != lift or tilt != tilt or boom != boom or crank != crank:
-        return np.nan, np.nan, np.nan, np.nan, np.nan, np.nan
     b = g.bucket
     bucket = _swing(math.hypot(ex, ez), math.atan2(ez, ex), b.arm, b.arm_angle, b.side, g.link_length)
+    dex, dez = -s * g.crank_link.x - c * g.crank_link.z, c * g.crank_link.x - s * g.crank_link.z  # per crank rad
+    d2 = ex * ex + ez * ez
+    d = math.sqrt(d2)
+    q = (b.arm * b.arm + d2 - g.link_length * g.link_length) / (2.0 * b.arm * d)
+    dq = (d2 - b.arm * b.arm + g.link_length * g.link_length) / (2.0 * b.arm * d2)  # dq / d(distance)
+    per_crank = (ex * dez - ez * dex) / d2 - b.side * dq * (ex * dex + ez * dez) / d / math.sqrt(1.0 - q * q)
+    return bucket, per_crank * _arm_rate(g.tilt, tilt)
+
+
+@njit(cache=True)
+def _pose(g: np.void, lift: float, tilt: float):
+    """Boom and bucket rotations (rad) and the load and implement points (x, z, m) for one pair of lengths, from
+    the :data:`GEOMETRY` record ``g``."""
+    return _points(g, lift, _turn(g.lift, lift), _bucket(g, tilt)[0])
+
+
+@njit(cache=True)
+def _points(g: np.void, lift: float, boom: float, bucket: float):
+    """:func:`_pose` from the boom's and the bucket's rotations (rad)."""
+    if lift != lift or boom != boom or bucket != bucket:
+        return np.nan, np.nan, np.nan, np.nan, np.nan, np.nan
     cb, sb = math.cos(bucket), math.sin(bucket)
     co, so = math.cos(boom), math.sin(boom)
     qx, qz = g.bucket_pin.x - g.boom_pivot.x, g.bucket_pin.z - g.boom_pivot.z  # bucket pin from the boom pivot
@@ -230,13 +250,13 @@ def _pose(g: np.void, lift: float, tilt: float):
 def _solve(geometry: np.ndarray, lift: np.ndarray, tilt: np.ndarray, out: np.ndarray) -> None:
     g = geometry[0]
     for i in range(lift.shape[0]):
-        _fill(g, lift[i], tilt[i], out, i)
+        _fill(g, _pose(g, lift[i], tilt[i]), out, i)
 
 
 @njit(cache=True)
-def _fill(g: np.void, lift: float, tilt: float, out: np.ndarray, i: int) -> None:
-    """Column ``i`` of the POSE rows of ``out`` for one pair of lengths."""
-    boom, bucket, lx, lz, ix, iz = _pose(g, lift, tilt)
+def _fill(g: np.void, pose, out: np.ndarray, i: int) -> None:
+    """Column ``i`` of the POSE rows of ``out`` from one :func:`_pose`."""
+    boom, bucket, lx, lz, ix, iz = pose
     rel = g.lip_angle0 - g.boom_angle0 + bucket
     out[0, i], out[1, i], out[2, i] = boom, bucket, g.boom_angle0 + boom
     out[3, i] = (rel + math.pi) % (2.0 * math.pi) - math.pi
@@ -255,20 +275,9 @@ def _pose_rates(g: np.void, lift: float, tilt: float, out: np.ndarray, i: int) -
     """Column ``i`` of the POSE and RATES rows of ``out`` for one pair of lengths: :func:`_fill`, then the load and
     implement points' derivatives by the lengths through the chain of circle intersections (the boom turns with
     the lift length alone, the bucket on the boom with the tilt length alone)."""
-    _fill(g, lift, tilt, out, i)
+    boom, (bucket, bucket_rate) = _turn(g.lift, lift), _bucket(g, tilt)
+    _fill(g, _points(g, lift, boom, bucket), out, i)
     boom_rate = _arm_rate(g.lift, lift)  # rad/m
-    crank = _turn(g.tilt, tilt)
-    c, s = math.cos(crank), math.sin(crank)
-    ex = g.crank_pivot.x + c * g.crank_link.x - s * g.crank_link.z - g.bucket_pin.x
-    ez = g.crank_pivot.z + s * g.crank_link.x + c * g.crank_link.z - g.bucket_pin.z
-    dex, dez = -s * g.crank_link.x - c * g.crank_link.z, c * g.crank_link.x - s * g.crank_link.z  # per crank rad
-    b = g.bucket
-    d2 = ex * ex + ez * ez
-    d = math.sqrt(d2)
-    q = (b.arm * b.arm + d2 - g.link_length * g.link_length) / (2.0 * b.arm * d)
-    dq = (d2 - b.arm * b.arm + g.link_length * g.link_length) / (2.0 * b.arm * d2)  # dq / d(distance)
-    per_crank = (ex * dez - ez * dex) / d2 - b.side * dq * (ex * dex + ez * dez) / d / math.sqrt(1.0 - q * q)
-    bucket_rate = per_crank * _arm_rate(g.tilt, tilt)  # rad/m
     # a point p turned by the boom about its pivot moves along perp(p - pivot) per boom rad; turned by the bucket
     # about its pin (on the boom), along the boom's turn of perp(p - pin)
     o, co, so = g.boom_pivot, math.cos(out[0, i]), math.sin(out[0, i])
