@@ -28,7 +28,6 @@ class Path2D:
     y: np.ndarray
     yaw: np.ndarray
     wheels: dict[str, tuple[np.ndarray, np.ndarray]]
-    yaw_rate: np.ndarray  # rad/s, as integrated
 
 
 def path(
@@ -42,18 +41,18 @@ def path(
     """Integrate the articulated-steering kinematics for ``speed`` (m/s), ``artic`` (rad) and its rate
     ``artic_rate`` (rad/s) sampled every h s (trapezoidal rule) from ``start``: x, y (m) and yaw (rad) at the first
     sample (None: the rear frame's origin heading along x)."""
-    out = np.empty((12, len(speed)))
+    out = np.empty((11, len(speed)))
     x0, y0, yaw0 = start if start is not None else (*p.rear_frame_origin[:2], 0.0)
     _integrate(np.ascontiguousarray(speed), np.ascontiguousarray(artic), np.ascontiguousarray(artic_rate), h, p.lr,
                p.lf, p.track, x0, y0, yaw0, out)  # fmt: skip
     wheels = {w: (out[3 + 2 * k], out[4 + 2 * k]) for k, w in enumerate(WHEELS)}
-    return Path2D(out[0], out[1], out[2], wheels, out[11])
+    return Path2D(out[0], out[1], out[2], wheels)
 
 
 @njit(cache=True)
 def _integrate(speed, artic, artic_rate, h, lr, lf, track, x0, y0, yaw0, out) -> None:
-    """Rows of ``out``: x, y, yaw, then (x, y) of the wheels fl, fr, rl, rr, then the yaw rate (each sample's from
-    that sample alone)."""
+    """Rows of ``out``: x, y, yaw, then (x, y) of the wheels fl, fr, rl, rr; the yaw rate at each sample from that
+    sample alone."""
     n = speed.shape[0]
     x, y, yaw, last = x0, y0, yaw0, 0.0
     for k in range(n):
@@ -68,7 +67,7 @@ def _integrate(speed, artic, artic_rate, h, lr, lf, track, x0, y0, yaw0, out) ->
         front = yaw + artic[k]
         fx = x + lr * math.cos(yaw) + lf * math.cos(front)
         fy = y + lr * math.sin(yaw) + lf * math.sin(front)
-        out[0, k], out[1, k], out[2, k], out[11, k] = x, y, yaw, now
+        out[0, k], out[1, k], out[2, k] = x, y, yaw
         for j, (cx, cy, heading, side) in enumerate(
             ((fx, fy, front, track), (fx, fy, front, -track), (x, y, yaw, track), (x, y, yaw, -track))
         ):
