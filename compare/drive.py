@@ -4,12 +4,14 @@ as it goes (:mod:`.mcaplog`: ``/<model>/signals``, ``/inputs`` = the held comman
 ``/metrics``) and shown live (:mod:`.live`). What a machine offers is its :class:`~.drive_spec.DriveSpec`.
 
 Pacing: tick k starts at t0 + k P (P the stepper's period); the loop sleeps until shortly before then and spins
-the rest (:func:`sleep_until`), reads the input and steps once; then, every sample, it reads the signals (the
+the rest (:func:`sleep_until`) and steps once; then, in its slack, every sample, it reads the signals (the
 machine's default sample rate) and poses (:data:`TF_RATE_HZ`) and hands them to the recorder thread, which writes
-the log in slices of :data:`SLICE_SECONDS` and publishes the live view every :data:`PUBLISH_SECONDS`. A tick's
-step latency is the time from its start to the end of its step (the model's state at the tick's end is ready);
-its work latency adds reading the sample out for the log and view, which the tick does in its slack: a read
-that runs past the next tick's start makes that tick start late, and so counts in its step latency. A tick
+the log in slices of :data:`SLICE_SECONDS` and publishes the live view every :data:`PUBLISH_SECONDS`; and it reads
+the input for the next tick (at the simulated time that tick starts from) and has the stepper make ready what
+that step needs (``prepare``, where the stepper has it: the reduced loader's stretch of stage inputs after a
+lever change). A tick's step latency is the time from its start to the end of its step (the model's state at
+the tick's end is ready); its work latency adds the slack's work: work that ran past the next tick's start would
+make that tick start late, and so count in its step latency. A tick
 whose work ends after its deadline (one period after its start) is an overrun; the next tick then starts at
 once and the schedule moves with it: simulated time falls behind the wall clock by the overrun (``behind_s`` in
 the metrics) instead of the ticks after it running back to back to catch up.
@@ -292,6 +294,18 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
     action = to_action(commands)
     drawn = session.bodies
 
+    prepare = getattr(stepper, "prepare", None)
+
+    def take(commands: dict[str, float], action: dict[str, float]) -> tuple[dict[str, float], dict[str, float]]:
+        """The commands (and action) the next step takes: the source's at the present simulated time, made ready
+        in the stepper where it can."""
+        new = source.poll(stepper.time)
+        if new is not None:
+            commands, action = new, to_action(new)
+        if prepare is not None:
+            prepare(action)
+        return commands, action
+
     def sample(poses: bool) -> Sample:
         now = stepper.poses() if poses else None
         return Sample(stepper.time, stepper.signals(), dict(commands), {b: now[b] for b in drawn} if now else None)
@@ -311,14 +325,11 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
     k = 0
     try:
         recorder.put(sample(True))
+        commands, action = take(commands, action)
         while True:
             target = start + k * period
             sleep_until(target)
             woke = time.perf_counter() - target
-            new = source.poll(stepper.time)
-            if new is not None:
-                commands = new
-                action = to_action(commands)
             if source.finished(stepper.time):
                 break
             stepper.step(action, 1)
@@ -328,6 +339,7 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
                 recorder.put(sample(k % session.pose_every == 0))
                 if recorder.error is not None:
                     raise recorder.error
+            commands, action = take(commands, action)  # the next tick's, read in this one's slack
             late = time.perf_counter() - target
             latencies.append(stepped)
             works.append(late)

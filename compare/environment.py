@@ -32,7 +32,9 @@ class PhysicsError(_DmPhysicsError):
 
 
 class Physics(Protocol):
-    """One model stepped a period at a time: ``reset()``, ``step(action, n)``, ``signals()``, ``time`` (s)."""
+    """One model stepped a period at a time: ``reset()``, ``step(action, n)``, ``signals()``, ``time`` (s). A
+    stepper may also offer ``prepare(action)``: make ready what the next ``step(action)`` needs without
+    advancing (``bondbench drive`` calls it in a tick's slack)."""
 
     time: float
 

@@ -195,6 +195,32 @@ def test_reduced_stepper_reads_the_same_however_often_asked(variant):
     assert now["x"] != 0.0 and now["lift_cyl_len"] != every.loader.params.linkage.lift_length0
 
 
+@pytest.mark.parametrize("model", ["reduced", "fullbody"])
+def test_prepare_makes_the_next_step_ready_and_changes_nothing(model, monkeypatch):
+    """``prepare(action)`` (what ``bondbench drive`` calls in a tick's slack) does the next step's new stretch or
+    plan at once, so that the step itself does none; the run is bit for bit the one without it."""
+    levers = _random_levers(120, 3)
+    plain, ready = runs.stepper(_held_bump(), model), runs.stepper(_held_bump(), model)
+    rebuild = "_run" if model == "reduced" else "_replan"
+    made = {"n": 0}
+    original = getattr(type(ready), rebuild)
+
+    def counted(self, *args):
+        made["n"] += 1
+        return original(self, *args)
+
+    monkeypatch.setattr(type(ready), rebuild, counted)
+    for action in levers:
+        plain.step(action)
+        ready.prepare(action)
+        before = made["n"]
+        ready.step(action)
+        assert made["n"] == before  # the step found its stretch (plan) ready
+        assert ready.signals() == plain.signals()
+    assert made["n"] > sum(a is not None for a in levers) // 2 and ready.time == pytest.approx(plain.time)
+    np.testing.assert_array_equal(ready.poses()["rear_frame"], plain.poses()["rear_frame"])
+
+
 def test_reduced_stepper_raises_a_non_finite_state_when_its_period_is_taken(monkeypatch):
     """A stretch is integrated ahead of the periods taken: a state that becomes non-finite in a later period is
     raised when that period is stepped, with its time, and the periods before it read as usual."""

@@ -82,18 +82,11 @@ class FullLoaderStepper:
 
     def step(self, action: dict[str, float] | None = None, n: int = 1) -> None:
         """Advance ``n`` periods with ``action`` held (see the class docstring)."""
-        for name, value in (action or {}).items():
-            if name not in INPUTS:
-                raise BondbenchError(f"full loader: no lever {name!r} (levers: {', '.join(INPUTS)})")
-            if not math.isfinite(value):
-                raise BondbenchError(f"full loader: lever {name!r} is not finite ({value})")
-            if float(value) != self._levers[name]:
-                self._levers[name] = float(value)
-                self._changed = True
+        self._set(action)
         m, d, origin, hold = self.model, self.data, self.loader.origin, self.loader._hold
         for _ in range(int(n)):
             plan = self._plan
-            if self._changed or plan is None or plan.next + self.steps > len(plan.held):
+            if self._stale():
                 plan = self._replan()
             for j in range(plan.next, plan.next + self.steps):
                 if not self._released and not plan.held[j]:
@@ -104,6 +97,29 @@ class FullLoaderStepper:
             plan.next += self.steps
             self._k += 1
         self._now = None
+
+    def prepare(self, action: dict[str, float] | None = None) -> None:
+        """Make ready the controls the next ``step(action)`` needs (a new plan after a lever change or at the end
+        of the last one) without advancing (a real-time loop calls this in a tick's slack); the same result."""
+        self._set(action)
+        if self._stale():
+            self._replan()
+
+    def _set(self, action: dict[str, float] | None) -> None:
+        """Hold the levers of ``action``; a BondbenchError for an unknown or non-finite one."""
+        for name, value in (action or {}).items():
+            if name not in INPUTS:
+                raise BondbenchError(f"full loader: no lever {name!r} (levers: {', '.join(INPUTS)})")
+            if not math.isfinite(value):
+                raise BondbenchError(f"full loader: lever {name!r} is not finite ({value})")
+            if float(value) != self._levers[name]:
+                self._levers[name] = float(value)
+                self._changed = True
+
+    def _stale(self) -> bool:
+        """Whether the next period needs a new plan."""
+        plan = self._plan
+        return self._changed or plan is None or plan.next + self.steps > len(plan.held)
 
     def _replan(self) -> _Plan:
         """The controls of the periods ahead with the levers held: one period after a lever change, then twice as

@@ -84,6 +84,20 @@ class ReducedLoaderStepper:
     def step(self, action: dict[str, float] | None = None, n: int = 1) -> None:
         """Advance ``n`` periods with ``action`` held (see the class docstring); a BondbenchError for an unknown
         or non-finite lever, a SimulationError (time and state) for a non-finite state."""
+        self._set(action)
+        for _ in range(int(n)):
+            self._period()
+
+    def prepare(self, action: dict[str, float] | None = None) -> None:
+        """Make ready what the next ``step(action)`` needs (a new stretch and its run, after a lever change or at
+        the end of the last one) without advancing: that step then only reads it (a real-time loop calls this in
+        a tick's slack). The result is the same as without it."""
+        self._set(action)
+        if self._stale(2 * self.steps * self._k):
+            self._run(2 * self.steps * self._k)
+
+    def _set(self, action: dict[str, float] | None) -> None:
+        """Hold the levers of ``action``; a BondbenchError for an unknown or non-finite one."""
         for name, value in (action or {}).items():
             if name not in INPUTS:
                 raise BondbenchError(f"reduced loader: no lever {name!r} (levers: {', '.join(INPUTS)})")
@@ -91,14 +105,16 @@ class ReducedLoaderStepper:
                 raise BondbenchError(f"reduced loader: lever {name!r} is not finite ({value})")
             self._changed |= float(value) != self._levers[name]
             self._levers[name] = float(value)
-        for _ in range(int(n)):
-            self._period()
+
+    def _stale(self, begin: int) -> bool:
+        """Whether the period starting at stage ``begin`` (a global index) needs a new stretch and run."""
+        return self._changed or self._values is None or begin + 2 * self.steps > self._covered
 
     def _period(self) -> None:
         """One period: from the stretch's run that covers it (a new stretch and run after a lever change or past
         its end)."""
         begin = 2 * self.steps * self._k  # global stage index of the period's start
-        if self._changed or self._values is None or begin + 2 * self.steps > self._covered:
+        if self._stale(begin):
             self._run(begin)
         first_k, xs, _, error = self._span
         i = self._k - first_k + 1  # the period's end in the run
