@@ -17,7 +17,8 @@ once and the schedule moves with it: simulated time falls behind the wall clock 
 the metrics) instead of the ticks after it running back to back to catch up.
 
 The loop asks the operating system for a real-time priority for its own thread (Linux SCHED_FIFO, where the
-user may; the recorder thread keeps the normal one), freezes the objects made before the clock starts out of the
+user may) and one just below it for the recorder thread (which holds the interpreter while it writes: it must not
+wait behind other programs then), freezes the objects made before the clock starts out of the
 garbage collector's way, and hands the interpreter to the recorder thread in slices of at most
 :data:`SWITCH_SHARE` of a period. What it got is in the metrics (``drive.scheduling``).
 """
@@ -138,15 +139,15 @@ def fewer_timer_slack() -> None:
             pass
 
 
-def realtime_priority() -> str:
-    """Ask for SCHED_FIFO at :data:`REALTIME_PRIORITY` for the calling thread (Linux); what it got, in words."""
+def realtime_priority(priority: int = REALTIME_PRIORITY) -> str:
+    """Ask for SCHED_FIFO at ``priority`` for the calling thread (Linux); what it got, in words."""
     if not hasattr(os, "sched_setscheduler"):
         return "normal (no real-time scheduling on this system)"
     try:
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(REALTIME_PRIORITY))
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
     except (OSError, AttributeError):
         return "normal (not permitted to ask for a real-time priority)"
-    return f"SCHED_FIFO priority {REALTIME_PRIORITY} (the pacing thread)"
+    return f"SCHED_FIFO priority {priority} (the pacing thread; the recorder's one below)"
 
 
 def normal_priority() -> None:
@@ -177,6 +178,7 @@ class Recorder:
         self.error: BaseException | None = None
         self._queue: collections.deque[Sample] = collections.deque()
         self._slice: list[Sample] = []
+        self._scene_written = False
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="bondbench-recorder", daemon=True)
         self._thread.start()
@@ -192,6 +194,8 @@ class Recorder:
             raise self.error
 
     def _run(self) -> None:
+        # just below the pacing thread: holding the interpreter, it must not wait behind other programs
+        realtime_priority(REALTIME_PRIORITY - 1)
         try:
             while not self._stop.wait(PUBLISH_SECONDS):
                 self._drain(final=False)
@@ -224,8 +228,12 @@ class Recorder:
         posed = [s for s in samples if s.poses is not None]
         if posed:
             poses = {b: np.array([s.poses[b] for s in posed]) for b in posed[0].poses}
-            self.log.write_scene(self.model, SimResult(self.model_name, np.array([s.t for s in posed]), {}, stats,
-                                                       poses), world=self.world)  # fmt: skip
+            part = SimResult(self.model_name, np.array([s.t for s in posed]), {}, stats, poses)
+            if self._scene_written:  # the scene's entities stand from the first slice on: only the frames move
+                self.log.write_tf(part)
+            else:
+                self.log.write_scene(self.model, part, world=self.world)
+                self._scene_written = True
         self.log.flush()  # the slice is in the OS's hands: a killed session keeps it
 
 

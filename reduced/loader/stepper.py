@@ -74,6 +74,7 @@ class ReducedLoaderStepper:
         self._changed = True  # a lever changed since the stretch was made
         self._span: tuple | None = None  # the stretch's run: its first period, states, outputs, error (or None)
         self._read_span: list | None = None  # the signals of every period of the span, once asked for
+        self._read_poses: dict | None = None  # ... and its poses
         self._now: tuple[dict, dict | None] | None = None
 
     @property
@@ -132,7 +133,7 @@ class ReducedLoaderStepper:
         rows = self._values[row : row + self._block * 2 * self.steps + 1]
         xs, ys, error = self.loader.system.advance(self._x.copy(), rows, self.dt, self._block * self.steps,
                                                    self.steps, self.time)  # fmt: skip
-        self._span, self._read_span = (self._k, xs, ys, error), None
+        self._span, self._read_span, self._read_poses = (self._k, xs, ys, error), None, None
 
     def _stretch(self, begin: int) -> None:
         """The stage inputs from BACK stages before ``begin`` (a global stage index) for as many periods as the
@@ -192,38 +193,52 @@ class ReducedLoaderStepper:
         return start
 
     def _read(self, poses: bool) -> tuple[dict, dict | None]:
-        """Signals (and the poses if ``poses``) at the present time: the span's signals, computed for all its
-        periods at once when first asked for (:meth:`_span_signals`), the poses for the present period alone."""
+        """Signals (and the poses if ``poses``) at the present time: the span's, computed for all its periods at
+        once when first asked for (:meth:`_span_signals`, :meth:`_span_poses`)."""
         if self._now is None or (poses and self._now[1] is None):
             if self._grid is None:  # at rest at t = 0: the batch run's first sample
                 self._now = self._rest()
                 return self._now
             first_k, xs, ys, _ = self._span
             i = self._k - first_k  # the present period's end in the run
-            at = 2 * self.steps * self._k - self._first  # ... and in the stretch
-            if poses or i == 0:  # (i 0: the run ended in its first period, the present is its start)
-                sig, pose = self.loader._signals(np.array([self.time]), xs[i : i + 1], ys[i : i + 1], self._grid,
+            if i == 0:  # the run ended in its first period: the present is its start
+                at = 2 * self.steps * self._k - self._first  # ... in the stretch
+                sig, pose = self.loader._signals(np.array([self.time]), xs[:1], ys[:1], self._grid,
                                                  lambda a: a[at : at + 1], poses)  # fmt: skip
                 self._now = ({k: float(v[0]) for k, v in sig.items()},
                              {k: v[0] for k, v in pose.items()} if poses else None)  # fmt: skip
             else:
                 now = dict(zip(SIGNAL_NAMES, self._span_signals()[i - 1], strict=True))
                 now["t"] = self.time
-                self._now = (now, None)
+                self._now = (now, {k: v[i - 1] for k, v in self._span_poses().items()} if poses else None)
         return self._now
+
+    def _span_ends(self) -> tuple[int, np.ndarray]:
+        """How many of the span's periods can be read, and their ends' stages in the stretch."""
+        first_k, xs, _, error = self._span
+        n = len(xs) - 1 if error is None else error.samples - 1
+        start = 2 * self.steps * (first_k + 1) - self._first  # the first period's end in the stretch
+        return n, np.arange(n) * (2 * self.steps) + start
 
     def _span_signals(self) -> list[tuple[float, ...]]:
         """Every signal of SIGNALS (in its order; ``t`` left to the caller) at the ends of the span's periods, a
         tuple a period, the first period's end first: the batch path's formulas on all of them at once."""
         if self._read_span is None:
-            first_k, xs, ys, error = self._span
-            n = len(xs) - 1 if error is None else error.samples - 1
-            start = 2 * self.steps * (first_k + 1) - self._first  # the first period's end in the stretch
-            ends = np.arange(n) * (2 * self.steps) + start
+            _, xs, ys, _ = self._span
+            n, ends = self._span_ends()
             sig, ground, height, shift = self.loader._grid_signals(np.zeros(n), self._grid, lambda a: a[ends])
             self.loader._state_signals(sig, xs[1 : n + 1], ys[1 : n + 1], ground, height, shift, sig)
             self._read_span = list(zip(*(sig[name].tolist() for name in SIGNAL_NAMES), strict=True))
         return self._read_span
+
+    def _span_poses(self) -> dict[str, np.ndarray]:
+        """The poses (body -> a row a period) at the ends of the span's periods, as :meth:`_span_signals`."""
+        if self._read_poses is None:
+            _, xs, ys, _ = self._span
+            n, ends = self._span_ends()
+            _, self._read_poses = self.loader._signals(np.zeros(n), xs[1 : n + 1], ys[1 : n + 1], self._grid,
+                                                       lambda a: a[ends])  # fmt: skip
+        return self._read_poses
 
     def _rest(self) -> tuple[dict, dict]:
         """The first sample (t = 0) as the batch run gives it, every lever 0."""
