@@ -14,6 +14,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
+from numba import njit
 
 from .bondgraph import BondGraph
 
@@ -123,15 +124,26 @@ def rk4_road_rates(t: np.ndarray, roads: Callable[[np.ndarray], tuple[np.ndarray
     # np.allclose's test, without its overhead
     if len(t) < 3 or len(t) % 2 == 0 or not (np.abs(t[1::2] - mid) <= 1e-8 + 1e-5 * np.abs(mid)).all():
         return np.array(roads(t)[1], float)
-    road, rate = (np.asarray(v, float) for v in roads(t[::2]))
-    h = t[2] - t[0]
-    out = np.empty((*rate.shape[:-1], len(t)))
-    out[..., ::2] = rate
-    mid = out[..., 1::2]  # (6 (z1 - z0) / h - r0 - r1) / 4, in place (no temporaries)
-    np.subtract(road[..., 1:], road[..., :-1], out=mid)
-    mid *= 6.0
-    mid /= h
-    mid -= rate[..., :-1]
-    mid -= rate[..., 1:]
-    mid /= 4.0
+    road, rate = roads(t[::2])
+    shape = np.shape(rate)[:-1]
+    out = np.empty((*shape, len(t)))
+    _stage_rates(_rows(road), _rows(rate), t[2] - t[0], out.reshape(-1, len(t)))
     return out
+
+
+def _rows(values: np.ndarray) -> np.ndarray:
+    """``values`` as writable C-ordered float rows (the one array type :func:`_stage_rates` is compiled for)."""
+    a = np.asarray(values, float)
+    a = a.reshape(-1, a.shape[-1])
+    return a if a.flags.c_contiguous and a.flags.writeable else np.array(a)
+
+
+@njit(cache=True)
+def _stage_rates(road, rate, h, out):  # pragma: no cover - compiled
+    """Rates at the step ends as given, at the midpoints (6 (z1 - z0) / h - r0 - r1) / 4: one row a road."""
+    for i in range(road.shape[0]):
+        n = road.shape[1]
+        for k in range(n):
+            out[i, 2 * k] = rate[i, k]
+        for k in range(n - 1):
+            out[i, 2 * k + 1] = (6.0 * (road[i, k + 1] - road[i, k]) / h - rate[i, k] - rate[i, k + 1]) / 4.0

@@ -507,10 +507,8 @@ class System:
             if name not in values:
                 raise BondbenchError(f"{self.name}: input '{name}' is not given (given: {sorted(values)})")
             u[:, j] = values[name]  # broadcasts a scalar or a (len(t),) array
-        if not np.isfinite(u.sum()):  # one pass, no temporary; a finite sum means every value is (else look)
-            bad = ~np.isfinite(u)
-            if not bad.any():
-                return u  # the sum overflowed
+        bad = ~np.isfinite(u)
+        if bad.any():
             row, col = np.argwhere(bad)[0]
             raise BondbenchError(f"{self.name}: input '{self.inputs[col]}' is not finite at t = {t[row]:.6g} s")
         return u
