@@ -13,6 +13,7 @@ the height of the point above the centre of mass (a_x = z*alpha_pitch, a_y = -z*
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -25,7 +26,7 @@ from bondbench.mjcf.truck.control import ACTIVE, laws
 from bondbench.mjcf.truck.names import INPUTS, SIGNALS
 
 from ..bondgraph import BondGraph, DiscreteController, System, Trajectory, combine, pid
-from ..vehicle import point_mass, rigid_body_3dof, rk4_consistent_rate, spring_damper, suspension, tyre
+from ..vehicle import point_mass, rigid_body_3dof, rk4_road_rates, spring_damper, suspension, tyre
 from .params import BODIES, TruckParams
 
 MOMENTA = {"heave": "m", "roll": "J_wx", "pitch": "J_wy"}  # DOF -> its I element in rigid_body_3dof
@@ -74,6 +75,7 @@ class ReducedTruck:
         self._out = {n: j for j, n in enumerate(self.system.outputs)}
         self._state = {n: j for j, n in enumerate(self.system.state_names)}
         self._controllers: dict[str, DiscreteController | None] = {}
+        self._cols: _Columns | None = None
 
     @classmethod
     def from_mjcf(cls, path: str | Path | None = None) -> ReducedTruck:
@@ -143,16 +145,19 @@ class ReducedTruck:
         with RK4's quadrature of the road heights) and zero active forces (a controller or a held input drives
         them instead)."""
 
-        def system_inputs(t: np.ndarray) -> dict[str, np.ndarray]:
-            given = inputs(t)
+        def roads(times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # heights and rates, one row a wheel
+            given = inputs(times)
             missing = [n for n in INPUTS if n not in given]
             if missing:
                 raise BondbenchError(f"reduced truck: inputs lack {', '.join(missing)}")
+            rows = np.empty((2, len(WHEELS), len(times)))
+            for i, key in enumerate(("road", "road_rate")):
+                for j, w in enumerate(WHEELS):
+                    rows[i, j] = given[f"{key}_{w}"]  # broadcasts a scalar
+            return rows[0], rows[1]
 
-            def rows(key: str) -> np.ndarray:  # one row a wheel
-                return np.array([np.broadcast_to(np.asarray(given[f"{key}_{w}"], float), t.shape) for w in WHEELS])
-
-            rates = rk4_consistent_rate(t, rows("road"), rows("road_rate"))  # every wheel at once
+        def system_inputs(t: np.ndarray) -> dict[str, np.ndarray]:
+            rates = rk4_road_rates(t, roads)  # every wheel at once
             values = {f"road_rate_{w}": rate for w, rate in zip(WHEELS, rates, strict=True)}
             values.update({f"f_act_{w}": np.zeros_like(t) for w in ACTIVE})
             return values
@@ -181,30 +186,27 @@ class ReducedTruck:
     def result(self, tr: Trajectory, dt: float, poses: bool = True) -> SimResult:
         """The signals and (if ``poses``) poses of a raw trajectory ``tr`` (see :meth:`simulate`); ``dt``: its RK4
         step (s)."""
+        c = self._columns()
         sig: dict[str, np.ndarray] = {"t": tr.t}
-        for b in BODIES:
-            for dof in ("heave", "roll", "pitch"):
-                sig[f"{b}_{dof}"] = tr.x[:, self._state[f"{b}.{dof}"]].copy()
-        for w in WHEELS:
-            for name, sub in (("susp", f"susp_{w}"), ("tyre", f"contact_{w}")):
-                defl = self._out[f"{sub}.defl"]
-                sig[f"{name}_defl_{w}"] = tr.y[:, defl] - self.y_eq[defl]
-            sig[f"susp_force_{w}"] = tr.y[:, self._out[f"susp_{w}.force"]].copy()
-            sig[f"tyre_load_{w}"] = tr.y[:, self._out[f"contact_{w}.force"]].copy()
+        sig.update(zip(c.states, tr.x.T[c.state_cols], strict=True))  # one gather, rows contiguous
+        defl = tr.y.T[c.defl_cols]
+        defl -= c.defl_eq
+        sig.update(zip(c.defls, defl, strict=True))
+        sig.update(zip(c.forces, tr.y.T[c.force_cols], strict=True))
         sig.update(self.accelerations(tr))
-        signals = {n: sig[n] for n in names_of(SIGNALS)}
+        signals = {n: sig[n] for n in c.signals}
         stats = RunStats(tr.wall_time_s, tr.steps, tr.rhs_calls, "rk4", dt)
         return SimResult("reduced", tr.t, signals, stats, self._poses(tr) if poses else {})
 
     def accelerations(self, tr: Trajectory) -> dict[str, np.ndarray]:
-        """Body accelerations ``<body>_<dof>_acc`` (m/s^2, rad/s^2) from the momentum derivatives at each sample,
-        and the point accelerations ``<point>_<axis>_acc`` (m/s^2) from them (module docstring)."""
-        dx = self.system.rhs_samples(tr.x, tr.u)
-        out: dict[str, np.ndarray] = {}
-        for b in BODIES:
-            body = self.params.bodies[b]
-            for dof, inertia in (("heave", body.mass), ("roll", body.jx), ("pitch", body.jy)):
-                out[f"{b}_{dof}_acc"] = dx[:, self._state[f"{b}.{MOMENTA[dof]}"]] / inertia
+        """Body accelerations ``<body>_<dof>_acc`` (m/s^2, rad/s^2) from the momentum derivatives at each sample
+        (those the compiled loop recorded, else the RHS at the samples), and the point accelerations
+        ``<point>_<axis>_acc`` (m/s^2) from them (module docstring)."""
+        c = self._columns()
+        dx = tr.dx if tr.dx is not None else self.system.rhs_samples(tr.x, tr.u)
+        acc = dx.T[c.momentum_cols]
+        acc /= c.inertia
+        out = dict(zip(c.accelerations, acc, strict=True))
         for name, point in self.params.points.items():
             x, y, z = point.offset
             heave, roll, pitch = (out[f"{point.body}_{dof}_acc"] for dof in MOMENTA)
@@ -212,6 +214,12 @@ class ReducedTruck:
             out[f"{name}_y_acc"] = -z * roll
             out[f"{name}_z_acc"] = heave + y * roll - x * pitch
         return out
+
+    def _columns(self) -> _Columns:
+        """Which columns of a trajectory each signal comes from (made once: the graph never changes)."""
+        if self._cols is None:
+            self._cols = _Columns.of(self)
+        return self._cols
 
     def _poses(self, tr: Trajectory) -> dict[str, np.ndarray]:
         poses = {}
@@ -230,6 +238,49 @@ class ReducedTruck:
                 pose[:, 3] = 1.0
             poses[name] = pose
         return poses
+
+
+@dataclass(frozen=True)
+class _Columns:
+    """The signals of :meth:`ReducedTruck.result` by kind, with the trajectory columns they come from: body states
+    (``x``), deflections (``y``, less their static values ``defl_eq``, a column vector), forces (``y``), body
+    accelerations (momentum derivatives over ``inertia``, a column vector); ``signals``: SIGNALS' names."""
+
+    states: tuple[str, ...]
+    state_cols: np.ndarray
+    defls: tuple[str, ...]
+    defl_cols: np.ndarray
+    defl_eq: np.ndarray
+    forces: tuple[str, ...]
+    force_cols: np.ndarray
+    accelerations: tuple[str, ...]
+    momentum_cols: np.ndarray
+    inertia: np.ndarray
+    signals: tuple[str, ...]
+
+    @classmethod
+    def of(cls, truck: ReducedTruck) -> _Columns:
+        state, out = truck._state, truck._out
+        bodies = [(b, dof) for b in BODIES for dof in MOMENTA]
+        defls = [(f"{name}_defl_{w}", out[f"{sub}.defl"]) for w in WHEELS
+                 for name, sub in (("susp", f"susp_{w}"), ("tyre", f"contact_{w}"))]  # fmt: skip
+        forces = [(f"{key}_{w}", out[f"{sub}_{w}.force"]) for w in WHEELS
+                  for key, sub in (("susp_force", "susp"), ("tyre_load", "contact"))]  # fmt: skip
+        inertia = {"heave": "mass", "roll": "jx", "pitch": "jy"}
+        defl_cols = np.array([j for _, j in defls])
+        return cls(
+            tuple(f"{b}_{dof}" for b, dof in bodies),
+            np.array([state[f"{b}.{dof}"] for b, dof in bodies]),
+            tuple(n for n, _ in defls),
+            defl_cols,
+            truck.y_eq[defl_cols][:, None],
+            tuple(n for n, _ in forces),
+            np.array([j for _, j in forces]),
+            tuple(f"{b}_{dof}_acc" for b, dof in bodies),
+            np.array([state[f"{b}.{MOMENTA[dof]}"] for b, dof in bodies]),
+            np.array([[getattr(truck.params.bodies[b], inertia[dof])] for b, dof in bodies]),
+            tuple(names_of(SIGNALS)),
+        )
 
 
 ACTUATORS: dict[str, str] = {f"susp_act_{w}": f"f_act_{w}" for w in ACTIVE}  # MJCF actuator -> bond-graph input
@@ -274,7 +325,7 @@ class TruckStepper:
         y = system.output_values(x, u)
         t = np.array([self.core.time])
         return Trajectory(t, x[None], y[None], u[None], 0.0, 0, 0, self.dt, system.state_names, system.outputs,
-                          system.inputs)  # fmt: skip
+                          system.inputs, system.rhs(x, u)[None])  # fmt: skip
 
     def signals(self) -> dict[str, float]:
         """Every signal of ``SIGNALS`` (units there) at the present time."""
