@@ -15,6 +15,7 @@ from bondbench.mjcf.files import XmlIndex, compile_file
 from bondbench.mjcf.names import WHEELS, Inputs
 from bondbench.mjcf.results import SimResult, Sink
 from bondbench.mjcf.truck.control import MODES
+from bondbench.mjcf.truck.names import SCENES
 from bondbench.reduced.bondgraph.batch import VariantSystem
 from bondbench.reduced.truck import ReducedTruck
 from bondbench.reduced.truck.params import TruckParams
@@ -53,8 +54,6 @@ def full_truck(rig: str = "vertical", setting: Setting | None = None, mjcf: Path
 
 def sweep_scene(scenario: Scenario) -> Path:
     """The scene a sweep edits for ``scenario``: its rig's (both models read every number from it)."""
-    from bondbench.fullbody.truck.model import SCENES  # noqa: PLC0415 - see TYPE_CHECKING above
-
     return model_path("truck", SCENES[scenario.options.rig])
 
 
@@ -141,8 +140,9 @@ def model_file(mjcf: Path | None = None) -> Path:
 
 
 def world(scenario: Scenario, mjcf: Path | None = None) -> mujoco.MjModel:
-    """The full model's compiled scene of the scenario's rig (road plates, or the floor and the moving road)."""
-    return full_truck(scenario.options.rig, None, mjcf).model
+    """The compiled scene of the scenario's rig (road plates, or the floor and the moving road): its file as it
+    is, the full model's scene (no truck built or settled for it)."""
+    return compile_file(Path(mjcf) if mjcf is not None else model_path("truck", SCENES[scenario.options.rig]))
 
 
 def mjcf_files(mjcf: Path | None = None) -> list[Path]:

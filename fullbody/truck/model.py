@@ -35,9 +35,8 @@ from bondbench.mjcf.names import WHEELS, Inputs
 from bondbench.mjcf.results import RunStats, SimResult, Sink
 from bondbench.mjcf.timing import steps_per, stream_parts
 from bondbench.mjcf.truck.control import Gains, laws
-from bondbench.mjcf.truck.names import BODIES, POINTS, SIGNALS
+from bondbench.mjcf.truck.names import BODIES, POINTS, SCENES, SIGNALS
 
-SCENES: dict[str, str] = {"vertical": "scene_rig.xml", "drive": "scene.xml"}
 AXES = ("heave", "roll", "pitch")
 POSE_BODIES = BODIES + tuple(f"tyre_{w}" for w in WHEELS)
 LINEARISATION_STEP = 1e-5  # s, Euler step of the discrete map behind eigenvalues()

@@ -8,6 +8,7 @@ point in world axes (x forward, y left, z up), gravity excluded.
 
 from ..names import TIME, WHEELS, Signal, per_wheel, rigid_body
 
+SCENES: dict[str, str] = {"vertical": "scene_rig.xml", "drive": "scene.xml"}  # rig -> its scene file
 BODIES: tuple[str, ...] = ("base", "cab", "cargo")
 POINTS: dict[str, str] = {"seat": "cab", "cargo_floor": "cargo"}  # site name -> the body it is fixed to
 AXES: tuple[str, ...] = ("x", "y", "z")
