@@ -4,18 +4,21 @@ as it goes (:mod:`.mcaplog`: ``/<model>/signals``, ``/inputs`` = the held comman
 ``/metrics``) and shown live (:mod:`.live`). What a machine offers is its :class:`~.drive_spec.DriveSpec`.
 
 Pacing: tick k starts at t0 + k P (P the stepper's period); the loop sleeps until shortly before then and spins
-the rest (:func:`sleep_until`), reads the input and steps once; then, every sample, it reads the signals (the
+the rest (:func:`sleep_until`) and steps once; then, in its slack, every sample, it reads the signals (the
 machine's default sample rate) and poses (:data:`TF_RATE_HZ`) and hands them to the recorder thread, which writes
-the log in slices of :data:`SLICE_SECONDS` and publishes the live view every :data:`PUBLISH_SECONDS`. A tick's
-step latency is the time from its start to the end of its step (the model's state at the tick's end is ready);
-its work latency adds reading the sample out for the log and view, which the tick does in its slack: a read
-that runs past the next tick's start makes that tick start late, and so counts in its step latency. A tick
+the log in slices of :data:`SLICE_SECONDS` and publishes the live view every :data:`PUBLISH_SECONDS`; and it reads
+the input for the next tick (at the simulated time that tick starts from) and has the stepper make ready what
+that step needs (``prepare``, where the stepper has it: the reduced loader's stretch of stage inputs after a
+lever change). A tick's step latency is the time from its start to the end of its step (the model's state at
+the tick's end is ready); its work latency adds the slack's work: work that ran past the next tick's start would
+make that tick start late, and so count in its step latency. A tick
 whose work ends after its deadline (one period after its start) is an overrun; the next tick then starts at
 once and the schedule moves with it: simulated time falls behind the wall clock by the overrun (``behind_s`` in
 the metrics) instead of the ticks after it running back to back to catch up.
 
 The loop asks the operating system for a real-time priority for its own thread (Linux SCHED_FIFO, where the
-user may; the recorder thread keeps the normal one), freezes the objects made before the clock starts out of the
+user may) and one just below it for the recorder thread (which holds the interpreter while it writes: it must not
+wait behind other programs then), freezes the objects made before the clock starts out of the
 garbage collector's way, and hands the interpreter to the recorder thread in slices of at most
 :data:`SWITCH_SHARE` of a period. What it got is in the metrics (``drive.scheduling``).
 """
@@ -136,15 +139,15 @@ def fewer_timer_slack() -> None:
             pass
 
 
-def realtime_priority() -> str:
-    """Ask for SCHED_FIFO at :data:`REALTIME_PRIORITY` for the calling thread (Linux); what it got, in words."""
+def realtime_priority(priority: int = REALTIME_PRIORITY) -> str:
+    """Ask for SCHED_FIFO at ``priority`` for the calling thread (Linux); what it got, in words."""
     if not hasattr(os, "sched_setscheduler"):
         return "normal (no real-time scheduling on this system)"
     try:
-        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(REALTIME_PRIORITY))
+        os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(priority))
     except (OSError, AttributeError):
         return "normal (not permitted to ask for a real-time priority)"
-    return f"SCHED_FIFO priority {REALTIME_PRIORITY} (the pacing thread)"
+    return f"SCHED_FIFO priority {priority} (the pacing thread; the recorder's one below)"
 
 
 def normal_priority() -> None:
@@ -175,6 +178,7 @@ class Recorder:
         self.error: BaseException | None = None
         self._queue: collections.deque[Sample] = collections.deque()
         self._slice: list[Sample] = []
+        self._scene_written = False
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="bondbench-recorder", daemon=True)
         self._thread.start()
@@ -190,6 +194,8 @@ class Recorder:
             raise self.error
 
     def _run(self) -> None:
+        # just below the pacing thread: holding the interpreter, it must not wait behind other programs
+        realtime_priority(REALTIME_PRIORITY - 1)
         try:
             while not self._stop.wait(PUBLISH_SECONDS):
                 self._drain(final=False)
@@ -222,8 +228,12 @@ class Recorder:
         posed = [s for s in samples if s.poses is not None]
         if posed:
             poses = {b: np.array([s.poses[b] for s in posed]) for b in posed[0].poses}
-            self.log.write_scene(self.model, SimResult(self.model_name, np.array([s.t for s in posed]), {}, stats,
-                                                       poses), world=self.world)  # fmt: skip
+            part = SimResult(self.model_name, np.array([s.t for s in posed]), {}, stats, poses)
+            if self._scene_written:  # the scene's entities stand from the first slice on: only the frames move
+                self.log.write_tf(part)
+            else:
+                self.log.write_scene(self.model, part, world=self.world)
+                self._scene_written = True
         self.log.flush()  # the slice is in the OS's hands: a killed session keeps it
 
 
@@ -292,6 +302,18 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
     action = to_action(commands)
     drawn = session.bodies
 
+    prepare = getattr(stepper, "prepare", None)
+
+    def take(commands: dict[str, float], action: dict[str, float]) -> tuple[dict[str, float], dict[str, float]]:
+        """The commands (and action) the next step takes: the source's at the present simulated time, made ready
+        in the stepper where it can."""
+        new = source.poll(stepper.time)
+        if new is not None:
+            commands, action = new, to_action(new)
+        if prepare is not None:
+            prepare(action)
+        return commands, action
+
     def sample(poses: bool) -> Sample:
         now = stepper.poses() if poses else None
         return Sample(stepper.time, stepper.signals(), dict(commands), {b: now[b] for b in drawn} if now else None)
@@ -311,14 +333,11 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
     k = 0
     try:
         recorder.put(sample(True))
+        commands, action = take(commands, action)
         while True:
             target = start + k * period
             sleep_until(target)
             woke = time.perf_counter() - target
-            new = source.poll(stepper.time)
-            if new is not None:
-                commands = new
-                action = to_action(commands)
             if source.finished(stepper.time):
                 break
             stepper.step(action, 1)
@@ -328,6 +347,7 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
                 recorder.put(sample(k % session.pose_every == 0))
                 if recorder.error is not None:
                     raise recorder.error
+            commands, action = take(commands, action)  # the next tick's, read in this one's slack
             late = time.perf_counter() - target
             latencies.append(stepped)
             works.append(late)
