@@ -21,6 +21,7 @@ from dataclasses import asdict, dataclass
 from functools import cache
 from importlib import metadata
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from bondbench.mjcf.errors import BondbenchError
 
@@ -31,6 +32,9 @@ from .results import Outcome
 from .sweep import MAX_VARIANTS, Sweep, Variant, load, scenario_of
 from .sweep_mjcf import Address, SweepError, edited_scene
 from .sweep_table import METRICS, WALL_COLUMNS, Block, columns, gather, peaks, store, stored_keys, table, write_results
+
+if TYPE_CHECKING:
+    import pyarrow
 
 RUNNERS = ("dask", "processes", "local")
 SCHEDULER_TIMEOUT_S = 10.0  # s: a --scheduler that does not answer within this is an error
@@ -93,7 +97,7 @@ def _timed(call: Callable[[], tuple]) -> tuple:
     return result, counts, time.perf_counter() - start
 
 
-def run_chunk(chunk: Chunk):
+def run_chunk(chunk: Chunk) -> pyarrow.Table:
     """Run every variant of ``chunk`` on the sweep's models; their rows, failures included, as one Arrow table
     (:mod:`.sweep_table`), variant by variant in the chunk's order."""
     sweep = chunk.sweep
