@@ -3,9 +3,10 @@ its own :func:`.runs.simulate` (tests/test_sweep_truck.py).
 
 Reduced: every variant of a group (one duration, sample rate and control mode) in one ``simulate_batch`` call,
 parallel over variants, each with its own discrete controllers (their reference is the variant's own static
-deflection). Full: vertical-rig variants through ``fullbody.truck.rollout`` (the controllers between rollout
-chunks of one control period, threads over variants); the drive-over (tyre contact: the constraint solver's
-warm start carries over between steps) runs variant by variant on the driver.
+deflection). Full: vertical-rig variants on more than one thread through ``fullbody.truck.rollout`` (the
+controllers between rollout chunks of one control period, threads over variants); on one thread (the process and
+Dask runners' workers), and the drive-over (tyre contact: the constraint solver's warm start carries over between
+steps), variant by variant on the driver, whose stepping loop is compiled (``fullbody.truck.loop``).
 """
 
 from __future__ import annotations
@@ -56,16 +57,17 @@ def batch_reduced(items: Sequence[Item], threads: int | None = None, poses: bool
 
 
 def rollout_full(items: Sequence[Item], threads: int = 2, poses: bool = False) -> list:
-    """The full truck on many variants (vertical rig: closed-loop rollout; drive-over: the driver, one by one);
-    (SimResult without poses whatever ``poses`` asks, counts) or the error each."""
+    """The full truck on many variants (vertical rig on ``threads`` > 1: closed-loop rollout over threads; the
+    drive-over, or one thread: the driver, whose loop is compiled, one by one); (SimResult without poses whatever
+    ``poses`` asks, counts) or the error each."""
     from bondbench.fullbody.truck.rollout import simulate_many  # noqa: PLC0415 - `run --model reduced` loads no full model
 
     out: list = [None] * len(items)
     for (duration, rate, control, rig), index in _groups(items).items():
-        if rig != "vertical":
+        if rig != "vertical" or threads <= 1:  # one thread: the driver's compiled loop is the faster path
             for i in index:
                 try:
-                    out[i] = simulate(items[i][0], "fullbody", items[i][1], None)
+                    out[i] = simulate(items[i][0], "fullbody", items[i][1], None, poses=False)
                 except BondbenchError as err:
                     out[i] = err
             continue
