@@ -145,9 +145,7 @@ def test_live_view_serves_signals_and_tf(tmp_path):
     """A WebSocket client connected during a scripted session gets the advertised channels, signal samples
     (every signal, simulated time) and /tf frames of the model's bodies."""
     script = _script(tmp_path / "live.jsonl", [{"t": 0.0}, {"t": 3.0}])
-    proc = subprocess.Popen([sys.executable, "-m", "bondbench.compare.cli", "drive", MACHINE, "--input", str(script),
-                             "--out", str(tmp_path / "live.mcap"), "--port", "0"], stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)  # fmt: skip
+    proc = _drive("--input", str(script), "--out", str(tmp_path / "live.mcap"), "--port", "0", live=True)
     try:
         url = None
         for line in proc.stdout:
@@ -263,9 +261,7 @@ def test_foreign_out_file_is_not_overwritten(tmp_path, capsys):
 def test_ctrl_c_aborts_with_the_log_closed(tmp_path):
     script = _script(tmp_path / "long.jsonl", [{"t": 0.0}, {"t": 60.0}])
     out = tmp_path / "abort.mcap"
-    proc = subprocess.Popen([sys.executable, "-m", "bondbench.compare.cli", "drive", MACHINE, "--input", str(script),
-                             "--out", str(out), "--no-live"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)  # fmt: skip
+    proc = _drive("--input", str(script), "--out", str(out))
     try:
         _started(proc)
         time.sleep(1.0)
@@ -303,6 +299,13 @@ def test_viewer_physics_is_the_steppers_data():
     assert env.physics.data.ptr is stepper.data and env.physics.data.time == 0
 
 
+def _drive(*args: str, live: bool = False, **popen) -> subprocess.Popen:
+    """``bondbench drive MACHINE ARGS`` (``--no-live`` unless ``live``) in a process of its own, its output read as
+    text."""
+    command = [sys.executable, "-m", "bondbench.compare.cli", "drive", MACHINE, *args, *([] if live else ["--no-live"])]
+    return subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, **popen)
+
+
 def _started(proc: subprocess.Popen) -> None:
     """Read the session's output up to the line saying it drives (the clock starts then)."""
     for line in proc.stdout:
@@ -314,9 +317,7 @@ def _started(proc: subprocess.Popen) -> None:
 def test_killed_session_leaves_a_readable_part(tmp_path):
     script = _script(tmp_path / "long.jsonl", [{"t": 0.0}, {"t": 60.0}])
     out = tmp_path / "killed.mcap"
-    proc = subprocess.Popen([sys.executable, "-m", "bondbench.compare.cli", "drive", MACHINE, "--input", str(script),
-                             "--out", str(out), "--no-live"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)  # fmt: skip
+    proc = _drive("--input", str(script), "--out", str(out))
     try:
         _started(proc)
         time.sleep(2.5)
@@ -337,9 +338,7 @@ def test_keyboard_session_in_a_terminal(tmp_path):
 
     out = tmp_path / "keys.mcap"
     leader, follower = pty.openpty()
-    proc = subprocess.Popen([sys.executable, "-m", "bondbench.compare.cli", "drive", MACHINE, "--out", str(out),
-                             "--no-live"], stdin=follower, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)  # fmt: skip
+    proc = _drive("--out", str(out), stdin=follower)
     try:
         _started(proc)
         time.sleep(0.5)

@@ -8,15 +8,13 @@ switched off at the first step the law releases it. Signals and poses are read b
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
 from bondbench.fullbody.engine import step
-from bondbench.mjcf.errors import BondbenchError
-from bondbench.mjcf.loader.names import INPUTS
+from bondbench.mjcf.loader.names import INPUTS, hold_levers
 from bondbench.mjcf.loader.operator import operate
 from bondbench.mjcf.results import RunStats
 from bondbench.mjcf.timing import steps_per
@@ -106,15 +104,8 @@ class FullLoaderStepper:
             self._replan()
 
     def _set(self, action: dict[str, float] | None) -> None:
-        """Hold the levers of ``action``; a BondbenchError for an unknown or non-finite one."""
-        for name, value in (action or {}).items():
-            if name not in INPUTS:
-                raise BondbenchError(f"full loader: no lever {name!r} (levers: {', '.join(INPUTS)})")
-            if not math.isfinite(value):
-                raise BondbenchError(f"full loader: lever {name!r} is not finite ({value})")
-            if float(value) != self._levers[name]:
-                self._levers[name] = float(value)
-                self._changed = True
+        """Hold the levers of ``action`` (:func:`~bondbench.mjcf.loader.names.hold_levers`)."""
+        self._changed |= hold_levers(self._levers, action, "full loader")
 
     def _stale(self) -> bool:
         """Whether the next period needs a new plan."""

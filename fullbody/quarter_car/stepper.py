@@ -6,9 +6,8 @@ import mujoco
 import numpy as np
 
 from bondbench.fullbody.engine import step
-from bondbench.mjcf.errors import BondbenchError
 from bondbench.mjcf.names import TIME, evaluate_inputs
-from bondbench.mjcf.quarter_car.names import INPUTS
+from bondbench.mjcf.quarter_car.names import INPUTS, actuator_values
 from bondbench.mjcf.timing import steps_per
 
 from .model import BODIES, FullQuarterCar
@@ -59,12 +58,7 @@ class FullQuarterCarStepper:
     def step(self, action: dict[str, float] | None = None, n: int = 1) -> None:
         """Advance ``n`` periods with ``action`` held (class docstring)."""
         model, data = self.model, self.data
-        for name, value in (action or {}).items():
-            if name not in self.actuators:
-                raise BondbenchError(f"full quarter_car: no actuator {name!r} to drive (actuators: "
-                                     f"{list(self.actuators)})")  # fmt: skip
-            if not np.isfinite(value):
-                raise BondbenchError(f"full quarter_car: actuator {name!r}: ctrl is not finite ({value})")
+        for value in actuator_values(action, self.actuators, "full quarter_car").values():
             data.ctrl[self.car.layout.actuator.id] = value
         count = n * self.chunk
         if count <= 0:

@@ -1,5 +1,11 @@
 """The loader's signals and inputs, shared by both models (units in each description)."""
 
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+from ..errors import BondbenchError
 from ..names import TIME, Signal, per_wheel, rigid_body
 
 SIGNALS: tuple[Signal, ...] = tuple(
@@ -29,3 +35,17 @@ INPUTS: dict[str, str] = {
     "tilt_lever": "tilt lever, -1 (dump) .. +1 (roll back)",
     "unload": "0 while the payload is held, 1 once it is released",
 }
+
+
+def hold_levers(levers: dict[str, float], action: Mapping[str, float] | None, who: str) -> bool:
+    """Hold the levers of ``action`` (names of ``INPUTS``) in ``levers``; whether any changed. An unknown or
+    non-finite lever raises a BondbenchError naming ``who`` (the model) and the lever."""
+    changed = False
+    for name, value in (action or {}).items():
+        if name not in INPUTS:
+            raise BondbenchError(f"{who}: no lever {name!r} (levers: {', '.join(INPUTS)})")
+        if not math.isfinite(value):
+            raise BondbenchError(f"{who}: lever {name!r} is not finite ({value})")
+        changed |= float(value) != levers[name]
+        levers[name] = float(value)
+    return changed

@@ -24,12 +24,10 @@ run's samples to 1e-9 with lever ramps and a payload release.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from bondbench.mjcf.errors import BondbenchError
-from bondbench.mjcf.loader.names import INPUTS, SIGNALS
+from bondbench.mjcf.loader.names import INPUTS, SIGNALS, hold_levers
 from bondbench.mjcf.names import WHEELS, names_of
 from bondbench.mjcf.timing import steps_per
 
@@ -98,14 +96,8 @@ class ReducedLoaderStepper:
             self._run(2 * self.steps * self._k)
 
     def _set(self, action: dict[str, float] | None) -> None:
-        """Hold the levers of ``action``; a BondbenchError for an unknown or non-finite one."""
-        for name, value in (action or {}).items():
-            if name not in INPUTS:
-                raise BondbenchError(f"reduced loader: no lever {name!r} (levers: {', '.join(INPUTS)})")
-            if not math.isfinite(value):
-                raise BondbenchError(f"reduced loader: lever {name!r} is not finite ({value})")
-            self._changed |= float(value) != self._levers[name]
-            self._levers[name] = float(value)
+        """Hold the levers of ``action`` (:func:`~bondbench.mjcf.loader.names.hold_levers`)."""
+        self._changed |= hold_levers(self._levers, action, "reduced loader")
 
     def _stale(self, begin: int) -> bool:
         """Whether the period starting at stage ``begin`` (a global index) needs a new stretch and run."""

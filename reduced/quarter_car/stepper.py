@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from bondbench.mjcf.errors import BondbenchError
 from bondbench.mjcf.names import TIME
+from bondbench.mjcf.quarter_car.names import actuator_values
 from bondbench.mjcf.timing import steps_per
 
 from .model import DT, ReducedQuarterCar
@@ -43,15 +43,8 @@ class QuarterCarStepper:
     def step(self, action: dict[str, float] | None = None, n: int = 1) -> None:
         """Advance ``n`` periods with ``action`` held (class docstring); a non-finite state raises
         :class:`~bondbench.mjcf.errors.SimulationError`."""
-        held = {}
-        for name, value in (action or {}).items():
-            if name not in self.actuators:
-                raise BondbenchError(f"reduced quarter_car: no actuator {name!r} to drive (actuators: "
-                                     f"{list(self.actuators)})")  # fmt: skip
-            if not np.isfinite(value):
-                raise BondbenchError(f"reduced quarter_car: actuator {name!r}: ctrl is not finite ({value})")
-            held[name] = min(max(float(value), self._low), self._high)
-        self.core.step(held, n * self.steps)
+        values = actuator_values(action, self.actuators, "reduced quarter_car")
+        self.core.step({k: min(max(v, self._low), self._high) for k, v in values.items()}, n * self.steps)
 
     def signals(self) -> dict[str, float]:
         """Every signal of ``SIGNALS`` (units there) at the present time."""
