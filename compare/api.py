@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import json
 from collections.abc import Sequence
-from importlib import metadata
 from pathlib import Path
 
 import pandas
@@ -27,14 +26,12 @@ from .harness import run as _run
 from .inspect import read_log as _read_log
 from .metrics import resample
 from .plots import overlay
+from .provenance import version
 from .registry import builtin, get, pick
 from .results import MODELS, REFERENCE, Outcome
 from .scenarios import Scenario, ScenarioError
 
-try:
-    __version__ = metadata.version("bondbench")
-except metadata.PackageNotFoundError:  # running from a source tree that was never installed
-    __version__ = "unknown"
+__version__ = version()  # "not installed" in a source tree that was never installed
 
 __all__ = ["__version__", "scenario", "scenarios", "run", "units", "to_pandas", "metrics", "plot", "read_log"]
 

@@ -12,7 +12,6 @@ import os
 import sys
 import warnings
 from collections.abc import Iterator
-from importlib import metadata
 from pathlib import Path
 
 import mujoco
@@ -23,6 +22,7 @@ from bondbench.mjcf.errors import BondbenchError
 from .formatting import pct
 from .harness import run
 from .outputs import check_output, check_report_folder, write_text
+from .provenance import version
 from .registry import builtin, get, machines, pick, resolve
 from .results import MODELS
 from .tables import print_outcome
@@ -62,11 +62,15 @@ def _port(text: str) -> int:
     return port
 
 
-def _version() -> str:
-    try:
-        return metadata.version("bondbench")
-    except metadata.PackageNotFoundError:
-        return "unknown (not installed)"
+class _Version(argparse.Action):
+    """``--version``: bondbench's version, looked up only when asked for."""
+
+    def __init__(self, option_strings: list[str], dest: str, **kwargs) -> None:
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS, help="show the version and exit")
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
+        print(f"bondbench {version()}")
+        parser.exit()
 
 
 def _swappable() -> list[str]:
@@ -98,7 +102,7 @@ def build_parser(only: str | None = None, command: str | None = None) -> argpars
     ``run`` loads neither the other machines' models nor what the other commands need); ``command="sweep"``: just
     ``sweep``, no machine imported."""
     parser = _Parser(prog="bondbench", description=__doc__.splitlines()[0])
-    parser.add_argument("--version", action="version", version=f"bondbench {_version()}")
+    parser.add_argument("--version", action=_Version)
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     if command == "sweep":
         _add_sweep(sub)

@@ -48,10 +48,11 @@ from bondbench.mjcf.results import RunStats, SimResult
 from .drive_input import Source
 from .drive_spec import DriveSpec
 from .environment import Physics
-from .harness import TF_RATE_HZ, sha256, versions
+from .harness import TF_RATE_HZ, sha256
 from .live import LiveView
 from .machine import Machine
 from .mcaplog import RunLog
+from .provenance import versions
 from .registry import builtin
 
 SLICE_SECONDS = 1.0  # s of simulated time per slice written to the log (what a killed session loses at most)

@@ -9,11 +9,9 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import json
-import platform
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import asdict, replace
-from importlib import metadata as package_metadata
 from pathlib import Path
 
 import mujoco
@@ -26,6 +24,7 @@ from .comparison import compare
 from .machine import Counts, Setting
 from .mcaplog import LogError, RunLog
 from .plausibility import findings, require_finite
+from .provenance import versions
 from .registry import get
 from .results import MODELS, Outcome
 from .scenarios import Scenario
@@ -94,17 +93,6 @@ def run(
 def sample_times(scenario: Scenario) -> np.ndarray:
     """The scenario's sample times (s): 0 to its duration at its sample rate, as both models sample it."""
     return np.arange(round(scenario.duration * scenario.sample_rate) + 1) / scenario.sample_rate
-
-
-def versions() -> dict[str, str]:
-    """Versions of the packages that decide the numbers."""
-    out = {"python": platform.python_version()}
-    for pkg in ("bondbench", "mujoco", "numpy", "scipy", "numba", "mcap"):
-        try:
-            out[pkg] = package_metadata.version(pkg)
-        except package_metadata.PackageNotFoundError:
-            out[pkg] = "not installed"
-    return out
 
 
 def sha256(paths: list[Path]) -> dict[str, str]:

@@ -28,7 +28,6 @@ import os
 import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from importlib import metadata as package_metadata
 from pathlib import Path
 from types import TracebackType
 from typing import IO
@@ -39,6 +38,7 @@ from mcap.writer import CompressionType, Writer
 
 from bondbench.compare import foxglove
 from bondbench.compare.outputs import part_of
+from bondbench.compare.provenance import version
 from bondbench.mjcf.errors import BondbenchError
 from bondbench.mjcf.names import Signal
 from bondbench.mjcf.results import SimResult
@@ -382,7 +382,7 @@ class RunLog:
         self._guarded(add)
 
     def _start(self, metadata: dict[str, dict[str, str]]) -> None:
-        self._writer.start(profile="", library=f"bondbench {package_metadata.version('bondbench')}")
+        self._writer.start(profile="", library=f"bondbench {version()}")
         self._writer.add_metadata("log", {"machine": self.machine})
         for record, values in metadata.items():
             self._writer.add_metadata(record, dict(values))

@@ -19,7 +19,6 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import asdict, dataclass
 from functools import cache
-from importlib import metadata
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -27,6 +26,7 @@ from bondbench.mjcf.errors import BondbenchError
 
 from .comparison import compare
 from .plausibility import findings
+from .provenance import version
 from .registry import get
 from .results import Outcome
 from .sweep import MAX_VARIANTS, Sweep, Variant, load, scenario_of
@@ -49,11 +49,7 @@ def code_version() -> str:
     for path in sorted(_sources(root)):
         digest.update(str(path.relative_to(root)).encode())
         digest.update(path.read_bytes())
-    try:
-        version = metadata.version("bondbench")
-    except metadata.PackageNotFoundError:
-        version = "unknown"
-    return f"{version}+{digest.hexdigest()[:12]}"
+    return f"{version()}+{digest.hexdigest()[:12]}"
 
 
 def _sources(root: Path) -> Iterator[Path]:
