@@ -18,10 +18,12 @@ A kernel cannot catch a MuJoCo *error* (``mju_error``: out of arena memory and t
 from __future__ import annotations
 
 import ctypes
+from dataclasses import dataclass
 from pathlib import Path
 
 import llvmlite.binding as llvm
 import mujoco
+import numpy as np
 from numba import types
 
 from bondbench.mjcf.errors import BondbenchError
@@ -70,6 +72,8 @@ mj_objectAcceleration = types.ExternalFunction("mj_objectAcceleration", types.vo
 mj_RungeKutta = types.ExternalFunction("mj_RungeKutta", types.void(_P, _P, _I))
 # void mj_getState(const mjModel* m, const mjData* d, mjtNum* state, int sig)
 mj_getState = types.ExternalFunction("mj_getState", types.void(_P, _P, _P, _I))
+# void mj_contactForce(const mjModel* m, const mjData* d, int id, mjtNum result[6])
+mj_contactForce = types.ExternalFunction("mj_contactForce", types.void(_P, _P, _I, _P))
 
 OBJ_SITE = int(mujoco.mjtObj.mjOBJ_SITE)
 STATE_TIME = int(mujoco.mjtState.mjSTATE_TIME)
@@ -78,3 +82,33 @@ STATE_TIME = int(mujoco.mjtState.mjSTATE_TIME)
 def address(obj: mujoco.MjModel | mujoco.MjData) -> int:
     """The ``mjModel*`` or ``mjData*`` behind a bindings object, for a kernel (valid while ``obj`` lives)."""
     return int(obj._address)
+
+
+@dataclass(frozen=True)
+class Contacts:
+    """Numpy views of an mjData's contact list for a kernel (valid while the data lives): ``ncon`` (1,) int32, the
+    data's contact count as MuJoCo updates it; ``frame`` (capacity, 9) and ``geom`` (capacity, 2) of every contact
+    slot the arena can hold (rows below ``ncon[0]`` are the present contacts)."""
+
+    ncon: np.ndarray
+    frame: np.ndarray
+    geom: np.ndarray
+
+
+def contacts(data: mujoco.MjData) -> Contacts:
+    """The :class:`Contacts` views of ``data``, located through the bindings: MuJoCo keeps the contact list at the
+    start of the arena (``mj_clearEfc`` sets ``d->contact = d->arena`` at every collision), so the bindings' views
+    of a present contact give its base and the struct's stride; ``mjdata.h`` has the sizes ``ncon, ne, nf, nl,
+    nefc`` follow ``timer[]``, checked against the bindings' values. ``data`` must have a contact (its list is
+    located by one): :class:`CApiError` otherwise, and if the sizes are not where the header puts them."""
+    if data.ncon == 0:
+        raise CApiError("MuJoCo C API: the contact list is located by a present contact, and the data has none")
+    timer = data.timer.duration
+    sizes = np.ctypeslib.as_array((ctypes.c_int32 * 5).from_address(timer.ctypes.data + timer.size * timer.strides[0]))
+    if sizes.tolist() != [data.ncon, data.ne, data.nf, data.nl, data.nefc]:
+        raise CApiError(f"MuJoCo C API: mjData's sizes are not after timer[] in mujoco {mujoco.__version__} (the "
+                        f"compiled drivers need the mjdata.h of major version {MAJOR})")  # fmt: skip
+    frame, geom = data.contact.frame, data.contact.geom
+    capacity = data.narena // frame.strides[0]
+    return Contacts(sizes[:1], np.lib.stride_tricks.as_strided(frame, (capacity, 9), frame.strides, writeable=False),
+                    np.lib.stride_tricks.as_strided(geom, (capacity, 2), geom.strides, writeable=False))  # fmt: skip

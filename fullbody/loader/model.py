@@ -10,8 +10,10 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from bondbench.fullbody import capi
 from bondbench.fullbody.bare import BareRun
 from bondbench.fullbody.engine import check, step
+from bondbench.fullbody.loader import loop
 from bondbench.fullbody.loader.build import TYRE_AXES, build_model, tyre_geom, tyre_joint
 from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import BondbenchError, ModelFileError
@@ -56,7 +58,6 @@ class FullLoader:
         self._geom_wheel = [-1] * m.ngeom  # geom id -> index of its wheel in WHEELS (-1: no tyre)
         for i, w in enumerate(WHEELS):
             self._geom_wheel[m.geom(tyre_geom(w)).id] = i
-        self._force = np.zeros(6)
         self._act = {name: m.actuator(name).id for name in ("steer", "drive_front", "drive_rear", "lift", "tilt")}
         self._hold = m.equality("payload_hold").id
         self._body = {name: m.body(name).id for name in POSE_BODIES}
@@ -170,20 +171,11 @@ class FullLoader:
         return d
 
     def _tyre_loads(self, d: mujoco.MjData) -> np.ndarray:
-        """Vertical (world z) contact force on each tyre (N): every contact of a tyre, in MuJoCo's order."""
-        n, loads, wheel_of = d.ncon, [0.0] * len(WHEELS), self._geom_wheel
-        if not n:
-            return np.array(loads)
-        con, force, f = d.contact, np.empty((n, 3)), self._force
-        for i in range(n):
-            mujoco.mj_contactForce(self.model, d, i, f)  # in the contact frame
-            force[i] = f[:3]
-        fz = np.vecdot(con.frame.reshape(n, 3, 3)[:, :, 2], force).tolist()  # force on geom2 along world z
-        for (first, second), z in zip(con.geom.tolist(), fz, strict=True):
-            wheel = wheel_of[first] if wheel_of[first] >= 0 else wheel_of[second]
-            if wheel >= 0:
-                loads[wheel] += z if wheel_of[second] >= 0 else -z
-        return np.array(loads)
+        """Vertical (world z) contact force on each tyre (N): every contact of a tyre, in MuJoCo's order
+        (:func:`~bondbench.fullbody.loader.loop.tyre_loads`)."""
+        rec = _Recorder(self, d, 1, poses=False)
+        rec.sample()
+        return rec.loads[0].copy()
 
     # ------------------------------------------------------------------ public API
     def counts(self) -> dict[str, int]:
@@ -250,34 +242,32 @@ class FullLoader:
         nsteps = len(ctrl)
         d = self._settled_data()
         n_out = nsteps // per_sample + 1
-        rec = _Recorder(self, n_out, poses)
+        rec = _Recorder(self, d, n_out, poses)
         parts: list[SimResult] = []
         ends = {stop: start for start, stop in stream_parts(n_out, sample_rate)} if sink else {}
-        spent = 0.0
-
-        def sample() -> None:
-            nonlocal spent
-            rec.sample(d)
-            if rec.i in ends:
-                paused = time.perf_counter()
-                parts.append(rec.result(self._stats(paused - wall - spent, nsteps), ends[rec.i]))
-                sink(parts[-1])
-                spent += time.perf_counter() - paused
-
-        d_ctrl, mj_step, warnings, count = d.ctrl, mujoco.mj_step, d.warning.number, np.count_nonzero
+        stop = np.zeros(n_out, dtype=bool)  # samples after which the kernel returns: parts' ends, or all
+        stop[[end - 1 for end in ends] if observer is None else slice(None)] = True
+        plan = (nsteps, per_sample, release, self._hold)
+        warnings, taken, spent, k = d.warning.number, 0, 0.0, 0
         wall = time.perf_counter()
-        sample()
-        for k in range(nsteps):
-            if k == release:
-                d.eq_active[self._hold] = 0
-            d_ctrl[:] = ctrl[k]
-            mj_step(m, d)  # MuJoCo's warnings are counted: checked at the next sample
-            if (k + 1) % per_sample == 0:
-                if count(warnings):  # every warning since the previous sample
-                    check(m, d, self.origin)
-                sample()
-                if observer is not None:
+        rec.sample()
+        while True:
+            if rec.i > taken:  # a new sample: emit the part it ends, show it to the observer
+                taken = rec.i
+                if taken in ends:
+                    paused = time.perf_counter()
+                    parts.append(rec.result(self._stats(paused - wall - spent, nsteps), ends[taken]))
+                    sink(parts[-1])
+                    spent += time.perf_counter() - paused
+                if observer is not None and taken > 1:
                     observer(m, d)
+            if k == nsteps:
+                break
+            k = loop.run(rec.m, rec.d, k, plan, ctrl, (d.ctrl, d.eq_active), warnings, rec.views, rec.index,
+                         rec.record, stop)  # fmt: skip
+            if np.count_nonzero(warnings):  # MuJoCo's warnings are counted: every one since the previous sample
+                check(m, d, self.origin)
+            rec.i = k // per_sample + 1
         check(m, d, self.origin)
         stats = self._stats(time.perf_counter() - wall - spent, nsteps)
         return SimResult.joined(parts, stats) if sink else rec.result(stats)
@@ -342,8 +332,9 @@ class _Recorder:
     SITES = ("axle_pivot", "boom_pivot", "bucket_pin", "bucket_lip", "payload", "lift_cyl_base", "boom_lift_pin")
     SITES += ("tilt_cyl_base", "crank_tilt_pin")
 
-    def __init__(self, loader: FullLoader, n: int, poses: bool = True) -> None:
+    def __init__(self, loader: FullLoader, data: mujoco.MjData, n: int, poses: bool = True) -> None:
         self.loader = loader
+        self.data = data
         self.sites = [loader._site[name] for name in self.SITES] + loader._wheel_sites
         self.bodies = list(loader._body.values())
         self.rf, self.ff = loader._body["rear_frame"], loader._body["front_frame"]
@@ -359,20 +350,21 @@ class _Recorder:
         self.yaw = np.zeros(n)  # rad, from the settled heading (wrapped)
         self.qadr = [loader._qadr["artic"], loader._qadr["axle_roll"]]
         self.i = 0
+        try:
+            con = capi.contacts(data)
+        except capi.CApiError as err:
+            raise BondbenchError(f"{loader.origin}: {err} (do the tyres touch the ground?)") from None
+        d = data
+        self.m, self.d = capi.address(loader.model), capi.address(d)
+        self.views = (d.qpos, d.site_xpos, d.xipos, d.xmat, d.xpos, d.xquat, con.ncon, con.frame, con.geom)
+        self.index = (np.array(self.qadr, dtype=np.int64), np.array(self.sites, dtype=np.int64),
+                      np.array(self.bodies, dtype=np.int64), self.rf, self.ff,
+                      np.array(loader._geom_wheel, dtype=np.int64))  # fmt: skip
+        self.record = (self.t, self.q, self.site_pos, self.com_z, self.rot, self.front_pos, self.pose, self.loads)
 
-    def sample(self, d: mujoco.MjData) -> None:
-        i = self.i
-        self.t[i] = d.time
-        self.q[i] = d.qpos[self.qadr]
-        self.site_pos[i] = d.site_xpos[self.sites]
-        self.com_z[i] = d.xipos[self.rf, 2]
-        self.rot[i, 0] = d.xmat[self.rf].reshape(3, 3)
-        self.rot[i, 1] = d.xmat[self.ff].reshape(3, 3)
-        self.front_pos[i] = d.xpos[self.ff]
-        if self.poses:
-            self.pose[i, :, :3] = d.xpos[self.bodies]
-            self.pose[i, :, 3:] = d.xquat[self.bodies]
-        self.loads[i] = self.loader._tyre_loads(d)
+    def sample(self) -> None:
+        """Record the data's present state as the next sample (:func:`~bondbench.fullbody.loader.loop.sample`)."""
+        loop.sample(self.m, self.d, self.i, self.views, self.index, self.record)
         self.i += 1
 
     def result(self, stats: RunStats, start: int = 0) -> SimResult:

@@ -53,9 +53,9 @@ class FullLoaderStepper:
         self._artic0 = float(settled.qpos[loader._qadr["artic"]])
         self._radius = float(settled.hub_height.mean())
         self.data = mujoco.MjData(self.model)
-        self._recorder = _Recorder(loader, 1)
         self._stats = RunStats(0.0, 0, 0, "", self.dt)
         self.reset()
+        self._recorder = _Recorder(loader, self.data, 1)  # its views stay the data's through resets
 
     def reset(self) -> None:
         """Back to the settled state at t = 0, every lever 0, the payload held."""
@@ -134,7 +134,7 @@ class FullLoaderStepper:
         if self._now is None:
             rec = self._recorder
             rec.i = 0
-            rec.sample(self.data)
+            rec.sample()
             result = rec.result(self._stats)
             self._now = ({k: float(v[0]) for k, v in result.signals.items()},
                          {k: v[0] for k, v in result.poses.items()})  # fmt: skip
