@@ -1,7 +1,8 @@
 """The full loader's compiled stepping loop and recorder: the numbers of the former Python loop (kept here) bit for
-bit, over the payload's release and a bump, streamed or not, with or without poses, at two sample rates; the
-observer sees every sample's state; a divergence raises at its sample; the contact views follow MuJoCo's list;
-the kernel loads from the disk cache in a new process."""
+bit (the attitude from the recorded matrices as the former result took it), over the payload's release and a
+bump, streamed or not, with or without poses, at two sample rates; the observer sees every sample's state; a
+divergence raises at its sample as before; the contact views follow MuJoCo's list; the kernel loads from the disk
+cache in a new process."""
 
 from __future__ import annotations
 
@@ -55,6 +56,11 @@ def _python_sample(rec: _Recorder, d: mujoco.MjData) -> None:
     rec.i += 1
 
 
+def _former_euler(r: np.ndarray) -> np.ndarray:
+    """The attitude as the former result took it, sample by sample: roll, pitch, yaw of one matrix."""
+    return np.array([np.arctan2(r[2, 1], r[2, 2]), np.arcsin(np.clip(-r[2, 0], -1, 1)), np.arctan2(r[1, 0], r[0, 0])])
+
+
 def _python_simulate(loader: FullLoader, inputs, duration: float, sample_rate: float, poses: bool):
     """The driver's former stepping loop in Python (streaming and the observer left out)."""
     m = loader.model
@@ -95,6 +101,9 @@ def test_compiled_loop_equals_the_former_python_loop_bitwise(name, duration, rat
     assert compiled.poses.keys() == python.poses.keys() and bool(python.poses) == poses
     for body, values in python.poses.items():
         np.testing.assert_array_equal(compiled.poses[body], values, err_msg=body)
+    euler = np.stack([_former_euler(r) for r in rec.rot[:, 0]]) - loader._settle().euler
+    for name_, values in zip(("roll", "pitch", "yaw"), (euler[:, 0], euler[:, 1], np.unwrap(euler[:, 2])), strict=True):
+        np.testing.assert_array_equal(compiled.signals[name_], values, err_msg=name_)
     weight = float(loader.model.body_mass.sum() * -loader.model.opt.gravity[2])
     assert np.abs(rec.loads.sum(axis=1) - weight).max() < 0.5 * weight  # the tyres carry the machine
     _, release = loader.open_loop(inputs, duration)

@@ -322,8 +322,9 @@ class FullLoader:
 
 
 def _euler(r: np.ndarray) -> np.ndarray:
-    """Roll, pitch, yaw (rad) of rotation matrix ``r`` = Rz(yaw) Ry(pitch) Rx(roll)."""
-    return np.array([np.arctan2(r[2, 1], r[2, 2]), np.arcsin(np.clip(-r[2, 0], -1, 1)), np.arctan2(r[1, 0], r[0, 0])])
+    """Roll, pitch, yaw (rad, last axis) of rotation matrices ``r`` (..., 3, 3) = Rz(yaw) Ry(pitch) Rx(roll)."""
+    return np.stack([np.arctan2(r[..., 2, 1], r[..., 2, 2]), np.arcsin(np.clip(-r[..., 2, 0], -1, 1)),
+                     np.arctan2(r[..., 1, 0], r[..., 0, 0])], axis=-1)  # fmt: skip
 
 
 class _Recorder:
@@ -374,7 +375,7 @@ class _Recorder:
         site = {name: self.site_pos[i0:n, j] for j, name in enumerate(self.SITES)}
         wheels = self.site_pos[i0:n, len(self.SITES) :]
         rot_f = self.rot[i0:n, 1]
-        euler = np.stack([_euler(r) for r in self.rot[i0:n, 0]]) - s.euler
+        euler = _euler(self.rot[i0:n, 0]) - s.euler
         self.yaw[i0:n] = euler[:, 2]  # unwrapped over every sample so far
 
         def local(p: np.ndarray) -> np.ndarray:  # world points -> front frame
