@@ -6,8 +6,10 @@ symbol table, and each function is a ``numba.types.ExternalFunction`` resolved b
 them caches to disk (``@njit(cache=True)``) and loads in later processes without compiling. Pointers travel as
 integers (:func:`address`; an ``mjtNum*`` as ``array.ctypes.data``); the kernels read and write the model's
 arrays through the bindings' numpy views (``data.qpos``, ``data.ctrl``, ...), which are that memory, so no struct
-offset is ever typed here. Numba's disk cache of a kernel follows the kernel's own file only: the compiled helpers
-a kernel calls live in its file (these declarations are a name and a signature, resolved when a kernel loads).
+offset is ever typed here (the contact list, whose views the bindings size at the call, and its count, a Python int
+there, are located through such views: :func:`contacts`). Numba's disk cache of a kernel follows the kernel's own
+file only: the compiled helpers a kernel calls live in its file (these declarations are a name and a signature,
+resolved when a kernel loads).
 At import the library must be the bindings' own (same ``mj_version()``) and of the
 major version whose ``mujoco.h`` the signatures below are copied from; otherwise :class:`CApiError`, one line.
 
