@@ -301,7 +301,6 @@ def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float])
             g.bond(add, g.one(name))
             g.output(f"{name}.force", f"{name}.sum", "effort")
         g.sensor(f"lat_{axle}.shift", f"lat_{axle}")  # the ground point's lateral shift from its tread (m)
-        g.bond(g.sf(f"drive_slip_{axle}", f"drive_slip_{axle}"), f"long_{axle}.sum")
         # the chassis yawed by e from the path: the axle's own speed along the path, V_a, is -V_a e across it
         heading = g.sf(f"lat_{axle}.heading", "-v*e", signals={"v": f"axle_speed_{axle}", "e": "chassis.yaw"})
         g.bond(heading, f"lat_{axle}.sum")
@@ -311,6 +310,7 @@ def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float])
             g.bond(f"lat_{axle}", g.r(f"lat_{axle}.c", c))
         series = g.zero(f"long_{axle}.series")
         g.bond(f"long_{axle}", series)
+        g.bond(g.sf(f"drive_slip_{axle}", f"drive_slip_{axle}"), series)
         g.bond(series, g.one(f"long_{axle}.drive"))
         g.bond(f"long_{axle}.drive", g.r(f"long_{axle}.drive_c", mm.drive_damping[axle] + mm.spin[axle][1]))
         g.bond(g.se(f"tread_force_{axle}", f"tread_force_{axle}"), f"long_{axle}.drive")
@@ -324,6 +324,29 @@ def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float])
     g.bond("chassis.u", "long_rear.sum")
     g.bond("axle.w", g.tf("lat_rear.from_axle", p.rear_frame_origin[2]))  # the pivot's height above the ground
     g.bond("lat_rear.from_axle", "lat_rear.sum")
+    # the bump flanks: each tread sphere's centre moves along its axle's heading with the axle's ground point
+    # (``long_<axle>``, the path's motion aside) and the chassis' pitch and yaw about it (levers ``fore_<w>_<axis>``:
+    # the sphere's centre R + road above the ground, the wheel t_w across the axle); its perturbation from the
+    # path, delta_w (sensor ``fore_<w>.shift``), puts it where its effective road is z_p + s delta_w (s the road's
+    # slope along the heading, ``slope_<w>``): the road rises under the tyre at s d(delta_w)/dt through an MTF of
+    # modulus s (the tyre's dynamic vertical force F back on the sphere's centre as -s F along the heading, the
+    # horizontal part of the normal force) and at s' delta_w (Sf, s' = ``slope_rate_<w>``)
+    for w in WHEELS:
+        axle = next(a for a in LATERAL if a[0] == w[0])
+        add = g.zero(f"fore_{w}.sum")
+        g.bond(f"long_{axle}", add)
+        for axis in ("wx", "wy") if axle == "front" else ("wy",):
+            lever = g.mtf(f"fore_{w}.from_{axis}", "k", signals={"k": f"fore_{w}_{axis}"})
+            g.bond(f"chassis.{axis}", lever)
+            g.bond(lever, add)
+        g.bond("chassis.wz", g.tf(f"fore_{w}.from_wz", -(p.track if w[1] == "l" else -p.track)))
+        g.bond(f"fore_{w}.from_wz", add)
+        g.bond(add, g.one(f"fore_{w}"))
+        g.sensor(f"fore_{w}.shift", f"fore_{w}")
+        g.bond(f"fore_{w}", g.mtf(f"flank_{w}", "k", signals={"k": f"slope_{w}"}))
+        g.bond(f"flank_{w}", f"tyre_{w}.ends")
+        bend = g.sf(f"fore_{w}.bend", "k*q", signals={"k": f"slope_rate_{w}", "q": f"fore_{w}.shift"})
+        g.bond(bend, f"tyre_{w}.ends")
     return g
 
 
@@ -609,17 +632,18 @@ class ExtendedLoader(ReducedLoader):
         # moments about the CoM
         force, roll, pitch, yaw_moment = self._planar_loads(props, cmd, grid, speed, h)
         out["surge_force"], out["sway_force"] = force[0], force[1]
-        # on each axle's treads, between its fore-aft tyre springs and the ground: the bump flanks' force and what
-        # spinning the wheels up takes from the traction; a wheel's flank force also yaws the machine about the
-        # axle's centre (the open differential passes equal traction to both wheels)
-        flanks, accel = grid.get("flank_wheels", {}), np.empty(len(speed))
+        # on each axle's treads, between its fore-aft tyre springs and the ground: what spinning the wheels up
+        # takes from the traction
+        out.update(self._flank_inputs(rate, out, c, s, grid.get("height", {}), h))
+        accel = np.empty(len(speed))
         for axle in LATERAL:
+            # a wheel rolls along its road's surface: on a slope s it spins sqrt(1 + s^2) faster for the same speed
+            # along the heading, and the axle's drive (through its open differential: the wheels' mean) sees that
             wheels = [w for w in WHEELS if w[0] == axle[0]]
-            backward(np.ascontiguousarray(out[f"axle_speed_{axle}"], float), h, accel)
-            out[f"tread_force_{axle}"] = sum(flanks.get(w, 0.0) for w in wheels) - self.mass_model.spin[axle][0] * accel
-            centre = 0.5 * sum(out[f"lever_y_{w}"] for w in wheels)
-            for w in wheels:
-                yaw_moment = yaw_moment - (out[f"lever_y_{w}"] - centre) * flanks.get(w, 0.0)
+            rolling = out[f"axle_speed_{axle}"] * sum(np.sqrt(1.0 + out[f"slope_{w}"] ** 2) for w in wheels) / len(wheels)
+            out[f"drive_slip_{axle}"] = out[f"drive_slip_{axle}"] + rolling - out[f"axle_speed_{axle}"]
+            backward(np.ascontiguousarray(rolling, float), h, accel)
+            out[f"tread_force_{axle}"] = -self.mass_model.spin[axle][0] * accel
         accel = self._implement_accelerations(cmd, link, h)
         for name, mk in (("implement", p.linkage.boom_mass + p.linkage.bucket_mass), ("payload", props["m_p"])):
             ax, az = accel[name]
@@ -629,13 +653,30 @@ class ExtendedLoader(ReducedLoader):
             roll = roll + d[:, 1] * fz - d[:, 2] * fy
             pitch = pitch + d[:, 2] * fx - d[:, 0] * fz
             yaw_moment = yaw_moment + d[:, 0] * fy - d[:, 1] * fx
-        # a flank's force is the horizontal part of a normal force through the tread sphere's centre: on the
-        # treads (at ground level) above, and so moved up to the sphere's centre by a pitch moment
-        heights = grid.get("height", {})
-        for w, part in flanks.items():
-            pitch = pitch + (p.tyre_radius[w] + heights.get(w, 0.0)) * part
         out["roll_moment"], out["pitch_moment"], out["yaw_moment"] = roll, pitch, yaw_moment
         return out
+
+    def _flank_inputs(self, rate: dict, out: dict, c: np.ndarray, s: np.ndarray, heights: dict, h: float) -> dict:
+        """The bump flanks' inputs on the grid (step ``h`` s) for :func:`build_extended_graph`: each wheel's road slope
+        along its axle's heading, ``slope_<w>`` = its effective road's rate ``rate[w]`` (m/s) over the axle's speed
+        along the path (``out["axle_speed_<axle>"]``; zero below 0.05 m/s, where the rate tells no slope), its
+        causal rate ``slope_rate_<w>`` (1/s), and the levers ``fore_<w>_<axis>`` of the chassis' pitch (and, on the
+        front axle turned by alpha, c = cos alpha, s = sin alpha, roll) rates at the tread sphere's centre, its
+        radius plus the road's height ``heights[w]`` (m) above the axle's ground point."""
+        p, result, bend = self.params, {}, np.empty(len(c))
+        for w in WHEELS:
+            axle = next(a for a in LATERAL if a[0] == w[0])
+            speed = out[f"axle_speed_{axle}"]
+            moving = np.abs(speed) > 0.05
+            slope = np.divide(rate[w], speed, out=np.zeros(len(c)), where=moving)
+            backward(slope, h, bend)
+            result[f"slope_{w}"], result[f"slope_rate_{w}"] = slope, bend.copy()
+            above = p.tyre_radius[w] + heights.get(w, 0.0)
+            if axle == "front":
+                result[f"fore_{w}_wy"], result[f"fore_{w}_wx"] = c * above, -s * above
+            else:
+                result[f"fore_{w}_wy"] = above + 0.0 * c
+        return result
 
     def _planar_loads(self, props: dict, cmd: Kinematics, grid: dict, speed: np.ndarray, h: float):
         """The d'Alembert loads of the path's planar motion on the grid (step ``h`` s): the rear axle's centre O
