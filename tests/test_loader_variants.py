@@ -43,9 +43,10 @@ def test_reduced_option_on_run_validate_and_bench(argv):
 def test_variants_report_their_sizes(extended):
     paper = ReducedLoader.from_mjcf().counts()
     ext = extended.counts()
-    # the surge, sway and yaw momenta, each axle's lateral tyre springs (and its fore-aft ones, where the MJCF has them)
-    added = 3 + len(extended.mass_model.lateral) + len(extended.mass_model.longitudinal)
-    assert paper["states"] == 9 and ext["states"] == 9 + added == 16
+    # the surge, sway and yaw momenta, each axle's lateral tyre springs, each wheel's fore-aft tyre spring and its
+    # tread's momentum (the wheel's spin inertia at the contact)
+    added = 3 + len(extended.mass_model.lateral) + 2 * len(extended.mass_model.treads)
+    assert paper["states"] == 9 and ext["states"] == 9 + added == 22
     assert ext["operations"] > 0 and ext["equations"] > paper["equations"]
 
 
@@ -90,7 +91,7 @@ def test_the_loader_simulate_picks_the_variant(monkeypatch):
     scenario = builtin()["loader_static"]
     a = machine.simulate(scenario, "reduced", None, Setting(reduced="paper"))[1]
     b = machine.simulate(scenario, "reduced", None, Setting(reduced="extended"))[1]
-    assert a["states"] == 9 and b["states"] == 16  # surge, sway, yaw; each axle's lateral and fore-aft springs
+    assert a["states"] == 9 and b["states"] == 22  # surge, sway, yaw; lateral springs; fore-aft springs, treads
     assert np.isfinite(a["operations"])
 
 

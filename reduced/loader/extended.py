@@ -98,11 +98,11 @@ def longitudinal_joints(m: mujoco.MjModel) -> dict[str, tuple[float, float]]:
     return tyre_joints(m, "long")
 
 
-def wheel_spin(m: mujoco.MjModel) -> dict[str, tuple[float, float]]:
-    """Per axle (``front``, ``rear``): the wheels' spin inertia and spin damping as seen at their contacts, sum of
-    J / R^2 (kg) and b / R^2 (N s/m) over the axle's wheels: J the spin joint ``wheel_<w>_spin``'s armature plus
-    its body's inertia about the joint's axis (kg m^2), b its damping (N m s/rad), R the tyre sphere's radius."""
-    out = dict.fromkeys(LATERAL, (0.0, 0.0))
+def wheel_spin_each(m: mujoco.MjModel) -> dict[str, tuple[float, float]]:
+    """Per wheel: its spin inertia and spin damping as seen at its contact, J / R^2 (kg) and b / R^2 (N s/m): J the
+    spin joint ``wheel_<w>_spin``'s armature plus its body's inertia about the joint's axis (kg m^2), b its damping
+    (N m s/rad), R the tyre sphere's radius."""
+    out = {}
     for w in WHEELS:
         j = m.joint(f"wheel_{w}_spin").id
         b, dof = m.jnt_bodyid[j], m.jnt_dofadr[j]
@@ -111,10 +111,14 @@ def wheel_spin(m: mujoco.MjModel) -> dict[str, tuple[float, float]]:
         axis = rot.reshape(3, 3).T @ m.jnt_axis[j]  # the joint's axis in the body's principal axes
         inertia = float(m.dof_armature[dof] + axis @ (m.body_inertia[b] * axis))
         radius = float(m.geom(f"tyre_{w}").size[0])
-        axle = next(a for a in LATERAL if a[0] == w[0])
-        mass, damping = out[axle]
-        out[axle] = (mass + inertia / radius**2, damping + float(m.dof_damping[dof]) / radius**2)
+        out[w] = (inertia / radius**2, float(m.dof_damping[dof]) / radius**2)
     return out
+
+
+def wheel_spin(m: mujoco.MjModel) -> dict[str, tuple[float, float]]:
+    """Per axle (``front``, ``rear``): the sums over its wheels of :func:`wheel_spin_each` (kg, N s/m)."""
+    each = wheel_spin_each(m)
+    return {a: tuple(sum(each[w][i] for w in WHEELS if w[0] == a[0]) for i in range(2)) for a in LATERAL}
 
 
 def drive_damping(m: mujoco.MjModel) -> dict[str, float]:
@@ -171,6 +175,7 @@ class MassModel:
     longitudinal: dict[str, tuple[float, float]]  # the axle's fore-aft tyre stiffness, damping (none: not in MJCF)
     rear_frame_com: tuple[float, float, float]  # the rear frame body's centre of mass from its origin (m)
     lateral: dict[str, tuple[float, float]]  # "front", "rear" -> the axle's lateral tyre stiffness, damping
+    treads: dict[str, tuple[float, float, float]]  # wheel -> its fore-aft tyre stiffness, damping, spin mass (kg)
 
     @classmethod
     def from_mjcf(cls, path: str | Path | None = None) -> MassModel:
@@ -198,6 +203,10 @@ class MassModel:
         if any(len(springs) != 2 or not sum(k for k, _ in springs) > 0 for springs in axles.values()):
             raise ModelFileError(f"{path}: the extended reduced loader needs lateral tyre springs tyre_lat_<w> with "
                                  f"stiffness > 0 on every wheel ({lateral})")  # fmt: skip
+        if set(joints) != set(WHEELS):
+            raise ModelFileError(f"{path}: the extended reduced loader needs fore-aft tyre springs tyre_long_<w> on "
+                                 f"every wheel ({joints})")  # fmt: skip
+        spin = wheel_spin_each(m)
         pin = d.site("artic_pin").xpos - com
         return cls(
             rear=group(rear),
@@ -214,6 +223,7 @@ class MassModel:
             },  # fmt: skip
             rear_frame_com=tuple(float(v) for v in d.xipos[m.body("rear_frame").id] - d.xpos[m.body("rear_frame").id]),
             lateral={axle: (sum(k for k, _ in v), sum(c for _, c in v)) for axle, v in axles.items()},
+            treads={w: (*joints[w], spin[w][0]) for w in WHEELS},
         )
 
 
@@ -308,42 +318,54 @@ def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float])
         g.bond(f"lat_{axle}", g.c(f"lat_{axle}.k", k))
         if c:
             g.bond(f"lat_{axle}", g.r(f"lat_{axle}.c", c))
-        series = g.zero(f"long_{axle}.series")
-        g.bond(f"long_{axle}", series)
-        g.bond(g.sf(f"drive_slip_{axle}", f"drive_slip_{axle}"), series)
-        g.bond(series, g.one(f"long_{axle}.drive"))
+        # the drive line: a damper on the mean of the axle's two treads' speeds (its open differential) less the
+        # drive's command, with what spinning the wheels up along the path takes (``tread_force_<axle>``)
+        mean = g.zero(f"long_{axle}.mean")
+        g.bond(g.sf(f"drive_slip_{axle}", f"drive_slip_{axle}"), mean)
+        g.bond(mean, g.one(f"long_{axle}.drive"))
         g.bond(f"long_{axle}.drive", g.r(f"long_{axle}.drive_c", mm.drive_damping[axle] + mm.spin[axle][1]))
         g.bond(g.se(f"tread_force_{axle}", f"tread_force_{axle}"), f"long_{axle}.drive")
-        if axle in mm.longitudinal:
-            k, c = mm.longitudinal[axle]
-            g.bond(series, g.one(f"long_{axle}.tyre"))
-            g.bond(f"long_{axle}.tyre", g.c(f"long_{axle}.tyre_k", k))
-            if c:
-                g.bond(f"long_{axle}.tyre", g.r(f"long_{axle}.tyre_c", c))
     g.bond("chassis.s", "lat_rear.sum")
     g.bond("chassis.u", "long_rear.sum")
     g.bond("axle.w", g.tf("lat_rear.from_axle", p.rear_frame_origin[2]))  # the pivot's height above the ground
     g.bond("lat_rear.from_axle", "lat_rear.sum")
-    # the bump flanks: each tread sphere's centre moves along its axle's heading with the axle's ground point
+    # each wheel's tread: its hub's centre moves along the axle's heading with the axle's ground point
     # (``long_<axle>``, the path's motion aside) and the chassis' pitch and yaw about it (levers ``fore_<w>_<axis>``:
-    # the sphere's centre R + road above the ground, the wheel t_w across the axle); its perturbation from the
-    # path, delta_w (sensor ``fore_<w>.shift``), puts it where its effective road is z_p + s delta_w (s the road's
-    # slope along the heading, ``slope_<w>``): the road rises under the tyre at s d(delta_w)/dt through an MTF of
-    # modulus s (the tyre's dynamic vertical force F back on the sphere's centre as -s F along the heading, the
-    # horizontal part of the normal force) and at s' delta_w (Sf, s' = ``slope_rate_<w>``)
+    # the tread sphere's centre R + road above the ground, the wheel t_w across the axle); the tread, its wheel's
+    # spin inertia as a mass at the contact (the path's part of it in ``tread_force_<axle>``), hangs on its fore-aft
+    # tyre spring and drives through the axle's differential. Its perturbation from the path, delta_w (sensor
+    # ``fore_<w>.shift``), puts the tread where its effective road is z_p + s delta_w (s the road's slope along the
+    # heading, ``slope_<w>``): the road rises under the tyre at s d(delta_w)/dt through an MTF of modulus s, whose
+    # effort is the tyre's dynamic vertical force F back on the tread as -s F along the heading (the horizontal part
+    # of the normal force through the sphere's centre), and at s' delta_w (Sf, s' = ``slope_rate_<w>``)
     for w in WHEELS:
         axle = next(a for a in LATERAL if a[0] == w[0])
         add = g.zero(f"fore_{w}.sum")
         g.bond(f"long_{axle}", add)
+        g.bond("chassis.wz", g.tf(f"fore_{w}.from_wz", -(p.track if w[1] == "l" else -p.track)))
+        g.bond(f"fore_{w}.from_wz", add)
+        series = g.zero(f"fore_{w}.series")
+        g.bond(add, g.one(f"fore_{w}.hub"))
+        g.bond(f"fore_{w}.hub", series)
+        k, c, spin = mm.treads[w]
+        g.bond(series, g.one(f"fore_{w}.tyre"))
+        g.bond(f"fore_{w}.tyre", g.c(f"fore_{w}.tyre_k", k))
+        if c:
+            g.bond(f"fore_{w}.tyre", g.r(f"fore_{w}.tyre_c", c))
+        g.bond(series, g.one(f"fore_{w}"))
+        g.bond(f"fore_{w}", g.i(f"fore_{w}.spin", spin))
+        g.bond(f"fore_{w}", g.tf(f"fore_{w}.to_drive", 0.5))
+        g.bond(f"fore_{w}.to_drive", f"long_{axle}.mean")
+        centre = g.zero(f"fore_{w}.centre_sum")
+        g.bond(f"fore_{w}", centre)
         for axis in ("wx", "wy") if axle == "front" else ("wy",):
             lever = g.mtf(f"fore_{w}.from_{axis}", "k", signals={"k": f"fore_{w}_{axis}"})
             g.bond(f"chassis.{axis}", lever)
-            g.bond(lever, add)
-        g.bond("chassis.wz", g.tf(f"fore_{w}.from_wz", -(p.track if w[1] == "l" else -p.track)))
-        g.bond(f"fore_{w}.from_wz", add)
-        g.bond(add, g.one(f"fore_{w}"))
-        g.sensor(f"fore_{w}.shift", f"fore_{w}")
-        g.bond(f"fore_{w}", g.mtf(f"flank_{w}", "k", signals={"k": f"slope_{w}"}))
+            g.bond(lever, centre)
+        g.bond(centre, g.one(f"fore_{w}.centre"))
+        g.sensor(f"fore_{w}.shift", f"fore_{w}.centre")
+        at = {"k": f"slope_{w}", "c": f"curve_{w}", "q": f"fore_{w}.shift"}  # the slope where the tread is
+        g.bond(f"fore_{w}.centre", g.mtf(f"flank_{w}", "k + c*q", signals=at))
         g.bond(f"flank_{w}", f"tyre_{w}.ends")
         bend = g.sf(f"fore_{w}.bend", "k*q", signals={"k": f"slope_rate_{w}", "q": f"fore_{w}.shift"})
         g.bond(bend, f"tyre_{w}.ends")
@@ -551,7 +573,6 @@ class ExtendedLoader(ReducedLoader):
                     flank = sum(wheels.values())
                     speed = _lag(target + flank / c, tau, h, before.get("speed", math.nan))
                     grid["speed_rate"] = (target + flank / c - speed) / tau
-                    grid["flank"], grid["flank_wheels"] = flank, wheels
                     grid["passes"].append({"track": track, "height": height, "speed": speed})
         grid["axle_speed"] = {"rear": speed, "front": speed * ratio - slow}
         share = {a: mm.drive_damping[a] / (mm.drive_damping[a] + mm.spin[a][1]) for a in LATERAL}
@@ -569,15 +590,23 @@ class ExtendedLoader(ReducedLoader):
         return grid["turning"]
 
     def _flank_force(self, track, speed: np.ndarray, h: float, before: dict | None = None) -> tuple[dict, dict]:
-        """Fore-aft force (N, forward +) of the bump flanks on each wheel along ``track``: the tyre's static load
-        times the slope of its effective road along the travel, against the travel (the horizontal part of the
-        resting sphere's normal force); with the effective roads (m) it takes. ``before``: the roads two and one
-        samples before (see :func:`.steering.road`)."""
+        """Fore-aft force (N, forward +) of the bump flanks on each wheel along ``track`` at the path's ``speed``
+        (m/s), as the path's passes take it: the tyre's static load times the slope s of its effective road along
+        the travel, against the travel (the horizontal part of the resting sphere's normal force), and the drag of
+        its axle's drive line (half of its c + b, the open differential's share) on the wheel spinning sqrt(1 + s^2)
+        faster as it rolls along the slope (:meth:`_extended_inputs`); with the effective roads (m) it takes.
+        ``before``: the roads two and one samples before (see :func:`.steering.road`). The ODE takes the rest: the
+        dynamic loads, the machine's place off the path (:func:`build_extended_graph`)."""
         height, rate = road(self.profiles, track, h, self.params.tyre_radius, RIGID_CONTACT, before)
         moving = np.abs(speed) > 0.05
         per_speed = np.divide(1.0, speed, out=np.zeros_like(speed), where=moving)
-        static = self.static()
-        return {w: -static[f"tyre_load_{w}"] * rate[w] * per_speed for w in WHEELS}, height
+        static, mm, out = self.static(), self.mass_model, {}
+        for w in WHEELS:
+            axle = next(a for a in LATERAL if a[0] == w[0])
+            slope = rate[w] * per_speed
+            drag = 0.5 * (mm.drive_damping[axle] + mm.spin[axle][1]) * speed * (np.sqrt(1.0 + slope**2) - 1.0)
+            out[w] = -static[f"tyre_load_{w}"] * slope - drag
+        return out, height
 
     def _grid_inputs(self, cmd, link, track, speed, rate, h, grid) -> dict[str, np.ndarray]:
         return self._extended_inputs(cmd, link, speed, rate, h, grid)
@@ -640,7 +669,9 @@ class ExtendedLoader(ReducedLoader):
             # a wheel rolls along its road's surface: on a slope s it spins sqrt(1 + s^2) faster for the same speed
             # along the heading, and the axle's drive (through its open differential: the wheels' mean) sees that
             wheels = [w for w in WHEELS if w[0] == axle[0]]
-            rolling = out[f"axle_speed_{axle}"] * sum(np.sqrt(1.0 + out[f"slope_{w}"] ** 2) for w in wheels) / len(wheels)
+            rolling = (
+                out[f"axle_speed_{axle}"] * sum(np.sqrt(1.0 + out[f"slope_{w}"] ** 2) for w in wheels) / len(wheels)
+            )
             out[f"drive_slip_{axle}"] = out[f"drive_slip_{axle}"] + rolling - out[f"axle_speed_{axle}"]
             backward(np.ascontiguousarray(rolling, float), h, accel)
             out[f"tread_force_{axle}"] = -self.mass_model.spin[axle][0] * accel
@@ -671,6 +702,7 @@ class ExtendedLoader(ReducedLoader):
             slope = np.divide(rate[w], speed, out=np.zeros(len(c)), where=moving)
             backward(slope, h, bend)
             result[f"slope_{w}"], result[f"slope_rate_{w}"] = slope, bend.copy()
+            result[f"curve_{w}"] = np.divide(bend, speed, out=np.zeros(len(c)), where=moving)
             above = p.tyre_radius[w] + heights.get(w, 0.0)
             if axle == "front":
                 result[f"fore_{w}_wy"], result[f"fore_{w}_wx"] = c * above, -s * above
