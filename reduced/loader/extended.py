@@ -227,9 +227,10 @@ class MassModel:
         )
 
 
-def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float]) -> BondGraph:
+def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float], flanks: bool = True) -> BondGraph:
     """The extended variant's bond graph; ``home`` gives the mass properties at the home pose (the constant
-    I elements: ``mass``, ``jx``, ``jy``, ``jz``)."""
+    I elements: ``mass``, ``jx``, ``jy``, ``jz``); ``flanks``: with the bump flanks' elements (a graph for flat
+    ground has none: every slope would be zero)."""
     g = BondGraph("reduced loader (extended)")
     inertias = {"v": home["mass"], "u": home["mass"], "s": home["mass"], "wx": home["jx"], "wy": home["jy"],
                 "wz": home["jz"]}  # fmt: skip
@@ -337,7 +338,9 @@ def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float])
     # ``fore_<w>.shift``), puts the tread where its effective road is z_p + s delta_w (s the road's slope along the
     # heading, ``slope_<w>``): the road rises under the tyre at s d(delta_w)/dt through an MTF of modulus s, whose
     # effort is the tyre's dynamic vertical force F back on the tread as -s F along the heading (the horizontal part
-    # of the normal force through the sphere's centre), and at s' delta_w (Sf, s' = ``slope_rate_<w>``)
+    # of the normal force through the sphere's centre), and at s' delta_w (Sf, s' = c V_a, c = ``curve_<w>`` the
+    # slope's rate along the heading, V_a = ``axle_speed_<axle>``); the MTF's modulus is the slope where the tread
+    # is, s + c delta_w
     for w in WHEELS:
         axle = next(a for a in LATERAL if a[0] == w[0])
         add = g.zero(f"fore_{w}.sum")
@@ -356,6 +359,8 @@ def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float])
         g.bond(f"fore_{w}", g.i(f"fore_{w}.spin", spin))
         g.bond(f"fore_{w}", g.tf(f"fore_{w}.to_drive", 0.5))
         g.bond(f"fore_{w}.to_drive", f"long_{axle}.mean")
+        if not flanks:
+            continue
         centre = g.zero(f"fore_{w}.centre_sum")
         g.bond(f"fore_{w}", centre)
         for axis in ("wx", "wy") if axle == "front" else ("wy",):
@@ -364,10 +369,10 @@ def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float])
             g.bond(lever, centre)
         g.bond(centre, g.one(f"fore_{w}.centre"))
         g.sensor(f"fore_{w}.shift", f"fore_{w}.centre")
-        at = {"k": f"slope_{w}", "c": f"curve_{w}", "q": f"fore_{w}.shift"}  # the slope where the tread is
+        at = {"k": f"slope_{w}", "c": f"curve_{w}", "q": f"fore_{w}.shift", "v": f"axle_speed_{axle}"}
         g.bond(f"fore_{w}.centre", g.mtf(f"flank_{w}", "k + c*q", signals=at))
         g.bond(f"flank_{w}", f"tyre_{w}.ends")
-        bend = g.sf(f"fore_{w}.bend", "k*q", signals={"k": f"slope_rate_{w}", "q": f"fore_{w}.shift"})
+        bend = g.sf(f"fore_{w}.bend", "c*v*q", signals=at)
         g.bond(bend, f"tyre_{w}.ends")
     return g
 
@@ -472,7 +477,7 @@ class ExtendedLoader(ReducedLoader):
         return cls(params, bumps, MassModel.from_mjcf(params.path))
 
     def _graph(self):
-        return build_extended_graph(self.params, self.mass_model, self._home)
+        return build_extended_graph(self.params, self.mass_model, self._home, flanks=bool(len(self.profiles.x)))
 
     @staticmethod
     def _rest(p: LoaderParams) -> tuple[np.ndarray, np.ndarray]:
@@ -662,17 +667,19 @@ class ExtendedLoader(ReducedLoader):
         force, roll, pitch, yaw_moment = self._planar_loads(props, cmd, grid, speed, h)
         out["surge_force"], out["sway_force"] = force[0], force[1]
         # on each axle's treads, between its fore-aft tyre springs and the ground: what spinning the wheels up
-        # takes from the traction
-        out.update(self._flank_inputs(rate, out, c, s, grid.get("height", {}), h))
+        # takes from the traction; on bumps, the flanks' inputs, and a wheel rolls along its road's surface: on a
+        # slope s it spins sqrt(1 + s^2) faster for the same speed along the heading, and the axle's drive (through
+        # its open differential: the wheels' mean) sees that
+        bumps = bool(len(self.profiles.x))
+        if bumps:
+            out.update(self._flank_inputs(rate, out, c, s, grid.get("height", {}), h))
         accel = np.empty(len(speed))
         for axle in LATERAL:
-            # a wheel rolls along its road's surface: on a slope s it spins sqrt(1 + s^2) faster for the same speed
-            # along the heading, and the axle's drive (through its open differential: the wheels' mean) sees that
-            wheels = [w for w in WHEELS if w[0] == axle[0]]
-            rolling = (
-                out[f"axle_speed_{axle}"] * sum(np.sqrt(1.0 + out[f"slope_{w}"] ** 2) for w in wheels) / len(wheels)
-            )
-            out[f"drive_slip_{axle}"] = out[f"drive_slip_{axle}"] + rolling - out[f"axle_speed_{axle}"]
+            rolling = out[f"axle_speed_{axle}"]
+            if bumps:
+                wheels = [w for w in WHEELS if w[0] == axle[0]]
+                rolling = rolling * sum(np.sqrt(1.0 + out[f"slope_{w}"] ** 2) for w in wheels) / len(wheels)
+                out[f"drive_slip_{axle}"] = out[f"drive_slip_{axle}"] + rolling - out[f"axle_speed_{axle}"]
             backward(np.ascontiguousarray(rolling, float), h, accel)
             out[f"tread_force_{axle}"] = -self.mass_model.spin[axle][0] * accel
         accel = self._implement_accelerations(cmd, link, h)
@@ -688,12 +695,13 @@ class ExtendedLoader(ReducedLoader):
         return out
 
     def _flank_inputs(self, rate: dict, out: dict, c: np.ndarray, s: np.ndarray, heights: dict, h: float) -> dict:
-        """The bump flanks' inputs on the grid (step ``h`` s) for :func:`build_extended_graph`: each wheel's road slope
-        along its axle's heading, ``slope_<w>`` = its effective road's rate ``rate[w]`` (m/s) over the axle's speed
-        along the path (``out["axle_speed_<axle>"]``; zero below 0.05 m/s, where the rate tells no slope), its
-        causal rate ``slope_rate_<w>`` (1/s), and the levers ``fore_<w>_<axis>`` of the chassis' pitch (and, on the
-        front axle turned by alpha, c = cos alpha, s = sin alpha, roll) rates at the tread sphere's centre, its
-        radius plus the road's height ``heights[w]`` (m) above the axle's ground point."""
+        """The bump flanks' inputs on the grid (step ``h`` s) for :func:`build_extended_graph`: each wheel's road
+        slope along its axle's heading, ``slope_<w>`` = its effective road's rate ``rate[w]`` (m/s) over the axle's
+        speed along the path (``out["axle_speed_<axle>"]``; zero below 0.05 m/s, where the rate tells no slope),
+        its rate along the heading ``curve_<w>`` (1/m: its causal rate over the axle's speed), and the levers
+        ``fore_<w>_<axis>`` of the chassis' pitch (and, on the front axle turned by alpha, c = cos alpha,
+        s = sin alpha, roll) rates at the tread sphere's centre, its radius plus the road's height ``heights[w]``
+        (m) above the axle's ground point."""
         p, result, bend = self.params, {}, np.empty(len(c))
         for w in WHEELS:
             axle = next(a for a in LATERAL if a[0] == w[0])
@@ -701,7 +709,7 @@ class ExtendedLoader(ReducedLoader):
             moving = np.abs(speed) > 0.05
             slope = np.divide(rate[w], speed, out=np.zeros(len(c)), where=moving)
             backward(slope, h, bend)
-            result[f"slope_{w}"], result[f"slope_rate_{w}"] = slope, bend.copy()
+            result[f"slope_{w}"] = slope
             result[f"curve_{w}"] = np.divide(bend, speed, out=np.zeros(len(c)), where=moving)
             above = p.tyre_radius[w] + heights.get(w, 0.0)
             if axle == "front":
