@@ -16,10 +16,11 @@ Against the ``paper`` variant (:mod:`.graph`, seed 000 as published) it adds, ev
 * **surge, sway and yaw about the path**, each axle restrained at ground level under its centre, as the full
   model's tyres do it (treads held by the contacts, :func:`tyre_joints`): along the axle by its two lateral tyre
   springs and dampers (``tyre_lat_<w>``); along its heading by its drive line's damping at the contacts
-  (:func:`drive_damping`) and its wheels' spin damping (:func:`wheel_spin`), in series with its fore-aft tyre
-  springs (``tyre_long_<w>``). The rear axle's ground point follows the oscillating axle's roll (its lateral
-  force rolls the axle, so it moves load between the rear tyres); the chassis' yaw e from the path's heading
-  makes each axle's speed V_a along the path a lateral slip -V_a e. The path's planar d'Alembert loads (every
+  (:func:`drive_damping`) on the mean of its two treads' speeds (the open differential) and its wheels' spin
+  damping (:func:`wheel_spin`), each tread (its wheel's spin inertia as a mass at the contact) on its own fore-aft
+  tyre spring (``tyre_long_<w>``) from its hub. The rear axle's ground point follows the oscillating axle's roll
+  (its lateral force rolls the axle, so it moves load between the rear tyres); the chassis' yaw e from the path's
+  heading makes each axle's speed V_a along the path a lateral slip -V_a e. The path's planar d'Alembert loads (every
   part's acceleration along the articulated path, its centripetal part included, :func:`.loads.planar_loads`)
   act at the centre of mass, so their roll, pitch and yaw moments arise at the ground, where the tyres react them.
 * **the drive line's lag on the path**: the path's speed follows the drives' commands, axle by axle, through the
@@ -28,9 +29,13 @@ Against the ``paper`` variant (:mod:`.graph`, seed 000 as published) it adds, ev
   forces act at the ground.
 * **the tyres' vertical forces under the treads**: roll moves each contact across by the centre of mass's height
   over the tread centres, the lateral tyre springs by their deflection.
-* **bump flanks**: each wheel's flank force (its static load times its effective road's slope, the horizontal part
-  of a normal force through the tread sphere's centre) slows the path and acts on its axle's treads, through the
-  fore-aft tyre springs, at the sphere's centre's height; a one-sided flank yaws the machine.
+* **bump flanks, in the ODE**: the horizontal part of each tyre's normal force through its tread sphere's centre,
+  minus its dynamic vertical force F times its effective road's slope s along the heading, through an MTF of
+  modulus s between the sphere centre's fore-aft perturbation delta and the tyre's vertical bond (power: the
+  road rises under the tyre at s d(delta)/dt, and the tyre pushes the tread back by s F); the tread's place on the
+  road is the path's plus delta (the road z + s delta, the slope s + s' delta); a one-sided flank yaws the
+  machine; a wheel rolling along the slope spins sqrt(1 + s^2) faster, which its drive resists. The path's passes
+  take the static loads' part (:meth:`ExtendedLoader._flank_force`), so delta stays small.
 * **the rear frame's pose from the wheel centres' heights**: heave, roll, pitch and the axle's roll follow from
   the four hub heights through the articulation hinge and the axle pivot, as the full model's joints make them
   (:meth:`ExtendedLoader._hub_pose`), not from the integrals of the chassis rates (no pose once the levers move).
@@ -41,8 +46,8 @@ Against the ``paper`` variant (:mod:`.graph`, seed 000 as published) it adds, ev
 Neglected: the products of inertia with yaw (jxz^2 / (jx jz) < 2 %), the velocity jump the MTF-scaled inertias
 give at the payload's release (the machine is nearly at rest there), the articulation's compliance (the steering
 servo 10 times stiffer changes the full model by 0.2 %), the Coriolis terms of the path's turning frame on the
-perturbation (psi' against the ~6 rad/s sway-yaw mode), the flank force's dynamic part (static loads; the dynamic
-ones swing +-30 %), the wheels' gyroscopic moments.
+perturbation (psi' against the ~6 rad/s sway-yaw mode), the wheels' gyroscopic moments; the signals and poses read
+the path's place (the wheels' perturbation delta off it, up to ~15 mm on the bump, moves no reported position).
 """
 
 from __future__ import annotations
