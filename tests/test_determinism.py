@@ -8,8 +8,23 @@ import sys
 SOURCE = """
 from bondbench.compare.registry import builtin
 from bondbench.compare.loader import runs
+from bondbench.reduced.bondgraph import BondGraph, System
 scenario = builtin()["loader_bump_rear_left"]
 print(runs.reduced_loader(None, runs.bumps(scenario), "extended").system.source)
+# a resistor network with algebraic loops (the extended loader has none since its treads carry their spin inertia)
+g = BondGraph("loops")
+g.one("a")
+g.bond(g.se("V", "volt"), "a")
+g.bond("a", g.r("R1", 1.0))
+for k in range(3):
+    g.zero(f"b{k}")
+    g.bond("a" if k == 0 else f"c{k - 1}", f"b{k}")
+    g.bond(f"b{k}", g.r(f"R2_{k}", 2.0 + k))
+    g.one(f"c{k}")
+    g.bond(f"b{k}", f"c{k}")
+    g.bond(f"c{k}", g.r(f"R3_{k}", 0.5 + k))
+g.bond("c2", g.i("L", 0.5))
+print(System(g).source)
 """
 
 
