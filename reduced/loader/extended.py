@@ -16,10 +16,11 @@ Against the ``paper`` variant (:mod:`.graph`, seed 000 as published) it adds, ev
 * **surge, sway and yaw about the path**, each axle restrained at ground level under its centre, as the full
   model's tyres do it (treads held by the contacts, :func:`tyre_joints`): along the axle by its two lateral tyre
   springs and dampers (``tyre_lat_<w>``); along its heading by its drive line's damping at the contacts
-  (:func:`drive_damping`) and its wheels' spin damping (:func:`wheel_spin`), in series with its fore-aft tyre
-  springs (``tyre_long_<w>``). The rear axle's ground point follows the oscillating axle's roll (its lateral
-  force rolls the axle, so it moves load between the rear tyres); the chassis' yaw e from the path's heading
-  makes each axle's speed V_a along the path a lateral slip -V_a e. The path's planar d'Alembert loads (every
+  (:func:`drive_damping`) on the mean of its two treads' speeds (the open differential) and its wheels' spin
+  damping (:func:`wheel_spin`), each tread (its wheel's spin inertia as a mass at the contact) on its own fore-aft
+  tyre spring (``tyre_long_<w>``) from its hub. The rear axle's ground point follows the oscillating axle's roll
+  (its lateral force rolls the axle, so it moves load between the rear tyres); the chassis' yaw e from the path's
+  heading makes each axle's speed V_a along the path a lateral slip -V_a e. The path's planar d'Alembert loads (every
   part's acceleration along the articulated path, its centripetal part included, :func:`.loads.planar_loads`)
   act at the centre of mass, so their roll, pitch and yaw moments arise at the ground, where the tyres react them.
 * **the drive line's lag on the path**: the path's speed follows the drives' commands, axle by axle, through the
@@ -28,9 +29,13 @@ Against the ``paper`` variant (:mod:`.graph`, seed 000 as published) it adds, ev
   forces act at the ground.
 * **the tyres' vertical forces under the treads**: roll moves each contact across by the centre of mass's height
   over the tread centres, the lateral tyre springs by their deflection.
-* **bump flanks**: each wheel's flank force (its static load times its effective road's slope, the horizontal part
-  of a normal force through the tread sphere's centre) slows the path and acts on its axle's treads, through the
-  fore-aft tyre springs, at the sphere's centre's height; a one-sided flank yaws the machine.
+* **bump flanks, in the ODE**: the horizontal part of each tyre's normal force through its tread sphere's centre,
+  minus its dynamic vertical force F times its effective road's slope s along the heading, through an MTF of
+  modulus s between the sphere centre's fore-aft perturbation delta and the tyre's vertical bond (power: the
+  road rises under the tyre at s d(delta)/dt, and the tyre pushes the tread back by s F); the tread's place on the
+  road is the path's plus delta (the road z + s delta, the slope s + s' delta); a one-sided flank yaws the
+  machine; a wheel rolling along the slope spins sqrt(1 + s^2) faster, which its drive resists. The path's passes
+  take the static loads' part (:meth:`ExtendedLoader._flank_force`), so delta stays small.
 * **the rear frame's pose from the wheel centres' heights**: heave, roll, pitch and the axle's roll follow from
   the four hub heights through the articulation hinge and the axle pivot, as the full model's joints make them
   (:meth:`ExtendedLoader._hub_pose`), not from the integrals of the chassis rates (no pose once the levers move).
@@ -41,8 +46,8 @@ Against the ``paper`` variant (:mod:`.graph`, seed 000 as published) it adds, ev
 Neglected: the products of inertia with yaw (jxz^2 / (jx jz) < 2 %), the velocity jump the MTF-scaled inertias
 give at the payload's release (the machine is nearly at rest there), the articulation's compliance (the steering
 servo 10 times stiffer changes the full model by 0.2 %), the Coriolis terms of the path's turning frame on the
-perturbation (psi' against the ~6 rad/s sway-yaw mode), the flank force's dynamic part (static loads; the dynamic
-ones swing +-30 %), the wheels' gyroscopic moments.
+perturbation (psi' against the ~6 rad/s sway-yaw mode), the wheels' gyroscopic moments; the signals and poses read
+the path's place (the wheels' perturbation delta off it, up to ~15 mm on the bump, moves no reported position).
 """
 
 from __future__ import annotations
@@ -98,11 +103,11 @@ def longitudinal_joints(m: mujoco.MjModel) -> dict[str, tuple[float, float]]:
     return tyre_joints(m, "long")
 
 
-def wheel_spin(m: mujoco.MjModel) -> dict[str, tuple[float, float]]:
-    """Per axle (``front``, ``rear``): the wheels' spin inertia and spin damping as seen at their contacts, sum of
-    J / R^2 (kg) and b / R^2 (N s/m) over the axle's wheels: J the spin joint ``wheel_<w>_spin``'s armature plus
-    its body's inertia about the joint's axis (kg m^2), b its damping (N m s/rad), R the tyre sphere's radius."""
-    out = dict.fromkeys(LATERAL, (0.0, 0.0))
+def wheel_spin_each(m: mujoco.MjModel) -> dict[str, tuple[float, float]]:
+    """Per wheel: its spin inertia and spin damping as seen at its contact, J / R^2 (kg) and b / R^2 (N s/m): J the
+    spin joint ``wheel_<w>_spin``'s armature plus its body's inertia about the joint's axis (kg m^2), b its damping
+    (N m s/rad), R the tyre sphere's radius."""
+    out = {}
     for w in WHEELS:
         j = m.joint(f"wheel_{w}_spin").id
         b, dof = m.jnt_bodyid[j], m.jnt_dofadr[j]
@@ -111,10 +116,14 @@ def wheel_spin(m: mujoco.MjModel) -> dict[str, tuple[float, float]]:
         axis = rot.reshape(3, 3).T @ m.jnt_axis[j]  # the joint's axis in the body's principal axes
         inertia = float(m.dof_armature[dof] + axis @ (m.body_inertia[b] * axis))
         radius = float(m.geom(f"tyre_{w}").size[0])
-        axle = next(a for a in LATERAL if a[0] == w[0])
-        mass, damping = out[axle]
-        out[axle] = (mass + inertia / radius**2, damping + float(m.dof_damping[dof]) / radius**2)
+        out[w] = (inertia / radius**2, float(m.dof_damping[dof]) / radius**2)
     return out
+
+
+def wheel_spin(m: mujoco.MjModel) -> dict[str, tuple[float, float]]:
+    """Per axle (``front``, ``rear``): the sums over its wheels of :func:`wheel_spin_each` (kg, N s/m)."""
+    each = wheel_spin_each(m)
+    return {a: tuple(sum(each[w][i] for w in WHEELS if w[0] == a[0]) for i in range(2)) for a in LATERAL}
 
 
 def drive_damping(m: mujoco.MjModel) -> dict[str, float]:
@@ -171,6 +180,7 @@ class MassModel:
     longitudinal: dict[str, tuple[float, float]]  # the axle's fore-aft tyre stiffness, damping (none: not in MJCF)
     rear_frame_com: tuple[float, float, float]  # the rear frame body's centre of mass from its origin (m)
     lateral: dict[str, tuple[float, float]]  # "front", "rear" -> the axle's lateral tyre stiffness, damping
+    treads: dict[str, tuple[float, float, float]]  # wheel -> its fore-aft tyre stiffness, damping, spin mass (kg)
 
     @classmethod
     def from_mjcf(cls, path: str | Path | None = None) -> MassModel:
@@ -198,6 +208,10 @@ class MassModel:
         if any(len(springs) != 2 or not sum(k for k, _ in springs) > 0 for springs in axles.values()):
             raise ModelFileError(f"{path}: the extended reduced loader needs lateral tyre springs tyre_lat_<w> with "
                                  f"stiffness > 0 on every wheel ({lateral})")  # fmt: skip
+        if set(joints) != set(WHEELS):
+            raise ModelFileError(f"{path}: the extended reduced loader needs fore-aft tyre springs tyre_long_<w> on "
+                                 f"every wheel ({joints})")  # fmt: skip
+        spin = wheel_spin_each(m)
         pin = d.site("artic_pin").xpos - com
         return cls(
             rear=group(rear),
@@ -214,12 +228,14 @@ class MassModel:
             },  # fmt: skip
             rear_frame_com=tuple(float(v) for v in d.xipos[m.body("rear_frame").id] - d.xpos[m.body("rear_frame").id]),
             lateral={axle: (sum(k for k, _ in v), sum(c for _, c in v)) for axle, v in axles.items()},
+            treads={w: (*joints[w], spin[w][0]) for w in WHEELS},
         )
 
 
-def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float]) -> BondGraph:
+def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float], flanks: bool = True) -> BondGraph:
     """The extended variant's bond graph; ``home`` gives the mass properties at the home pose (the constant
-    I elements: ``mass``, ``jx``, ``jy``, ``jz``)."""
+    I elements: ``mass``, ``jx``, ``jy``, ``jz``); ``flanks``: with the bump flanks' elements (a graph for flat
+    ground has none: every slope would be zero)."""
     g = BondGraph("reduced loader (extended)")
     inertias = {"v": home["mass"], "u": home["mass"], "s": home["mass"], "wx": home["jx"], "wy": home["jy"],
                 "wz": home["jz"]}  # fmt: skip
@@ -301,7 +317,6 @@ def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float])
             g.bond(add, g.one(name))
             g.output(f"{name}.force", f"{name}.sum", "effort")
         g.sensor(f"lat_{axle}.shift", f"lat_{axle}")  # the ground point's lateral shift from its tread (m)
-        g.bond(g.sf(f"drive_slip_{axle}", f"drive_slip_{axle}"), f"long_{axle}.sum")
         # the chassis yawed by e from the path: the axle's own speed along the path, V_a, is -V_a e across it
         heading = g.sf(f"lat_{axle}.heading", "-v*e", signals={"v": f"axle_speed_{axle}", "e": "chassis.yaw"})
         g.bond(heading, f"lat_{axle}.sum")
@@ -309,21 +324,61 @@ def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float])
         g.bond(f"lat_{axle}", g.c(f"lat_{axle}.k", k))
         if c:
             g.bond(f"lat_{axle}", g.r(f"lat_{axle}.c", c))
-        series = g.zero(f"long_{axle}.series")
-        g.bond(f"long_{axle}", series)
-        g.bond(series, g.one(f"long_{axle}.drive"))
+        # the drive line: a damper on the mean of the axle's two treads' speeds (its open differential) less the
+        # drive's command, with what spinning the wheels up along the path takes (``tread_force_<axle>``)
+        mean = g.zero(f"long_{axle}.mean")
+        g.bond(g.sf(f"drive_slip_{axle}", f"drive_slip_{axle}"), mean)
+        g.bond(mean, g.one(f"long_{axle}.drive"))
         g.bond(f"long_{axle}.drive", g.r(f"long_{axle}.drive_c", mm.drive_damping[axle] + mm.spin[axle][1]))
         g.bond(g.se(f"tread_force_{axle}", f"tread_force_{axle}"), f"long_{axle}.drive")
-        if axle in mm.longitudinal:
-            k, c = mm.longitudinal[axle]
-            g.bond(series, g.one(f"long_{axle}.tyre"))
-            g.bond(f"long_{axle}.tyre", g.c(f"long_{axle}.tyre_k", k))
-            if c:
-                g.bond(f"long_{axle}.tyre", g.r(f"long_{axle}.tyre_c", c))
     g.bond("chassis.s", "lat_rear.sum")
     g.bond("chassis.u", "long_rear.sum")
     g.bond("axle.w", g.tf("lat_rear.from_axle", p.rear_frame_origin[2]))  # the pivot's height above the ground
     g.bond("lat_rear.from_axle", "lat_rear.sum")
+    # each wheel's tread: its hub's centre moves along the axle's heading with the axle's ground point
+    # (``long_<axle>``, the path's motion aside) and the chassis' pitch and yaw about it (levers ``fore_<w>_<axis>``:
+    # the tread sphere's centre R + road above the ground, the wheel t_w across the axle); the tread, its wheel's
+    # spin inertia as a mass at the contact (the path's part of it in ``tread_force_<axle>``), hangs on its fore-aft
+    # tyre spring and drives through the axle's differential. Its perturbation from the path, delta_w (sensor
+    # ``fore_<w>.shift``), puts the tread where its effective road is z_p + s delta_w (s the road's slope along the
+    # heading, ``slope_<w>``): the road rises under the tyre at s d(delta_w)/dt through an MTF of modulus s, whose
+    # effort is the tyre's dynamic vertical force F back on the tread as -s F along the heading (the horizontal part
+    # of the normal force through the sphere's centre), and at s' delta_w (Sf, s' = c V_a, c = ``curve_<w>`` the
+    # slope's rate along the heading, V_a = ``axle_speed_<axle>``); the MTF's modulus is the slope where the tread
+    # is, s + c delta_w
+    for w in WHEELS:
+        axle = next(a for a in LATERAL if a[0] == w[0])
+        add = g.zero(f"fore_{w}.sum")
+        g.bond(f"long_{axle}", add)
+        g.bond("chassis.wz", g.tf(f"fore_{w}.from_wz", -(p.track if w[1] == "l" else -p.track)))
+        g.bond(f"fore_{w}.from_wz", add)
+        series = g.zero(f"fore_{w}.series")
+        g.bond(add, g.one(f"fore_{w}.hub"))
+        g.bond(f"fore_{w}.hub", series)
+        k, c, spin = mm.treads[w]
+        g.bond(series, g.one(f"fore_{w}.tyre"))
+        g.bond(f"fore_{w}.tyre", g.c(f"fore_{w}.tyre_k", k))
+        if c:
+            g.bond(f"fore_{w}.tyre", g.r(f"fore_{w}.tyre_c", c))
+        g.bond(series, g.one(f"fore_{w}"))
+        g.bond(f"fore_{w}", g.i(f"fore_{w}.spin", spin))
+        g.bond(f"fore_{w}", g.tf(f"fore_{w}.to_drive", 0.5))
+        g.bond(f"fore_{w}.to_drive", f"long_{axle}.mean")
+        if not flanks:
+            continue
+        centre = g.zero(f"fore_{w}.centre_sum")
+        g.bond(f"fore_{w}", centre)
+        for axis in ("wx", "wy") if axle == "front" else ("wy",):
+            lever = g.mtf(f"fore_{w}.from_{axis}", "k", signals={"k": f"fore_{w}_{axis}"})
+            g.bond(f"chassis.{axis}", lever)
+            g.bond(lever, centre)
+        g.bond(centre, g.one(f"fore_{w}.centre"))
+        g.sensor(f"fore_{w}.shift", f"fore_{w}.centre")
+        at = {"k": f"slope_{w}", "c": f"curve_{w}", "q": f"fore_{w}.shift", "v": f"axle_speed_{axle}"}
+        g.bond(f"fore_{w}.centre", g.mtf(f"flank_{w}", "k + c*q", signals=at))
+        g.bond(f"flank_{w}", f"tyre_{w}.ends")
+        bend = g.sf(f"fore_{w}.bend", "c*v*q", signals=at)
+        g.bond(bend, f"tyre_{w}.ends")
     return g
 
 
@@ -427,7 +482,7 @@ class ExtendedLoader(ReducedLoader):
         return cls(params, bumps, MassModel.from_mjcf(params.path))
 
     def _graph(self):
-        return build_extended_graph(self.params, self.mass_model, self._home)
+        return build_extended_graph(self.params, self.mass_model, self._home, flanks=bool(len(self.profiles.x)))
 
     @staticmethod
     def _rest(p: LoaderParams) -> tuple[np.ndarray, np.ndarray]:
@@ -528,7 +583,6 @@ class ExtendedLoader(ReducedLoader):
                     flank = sum(wheels.values())
                     speed = _lag(target + flank / c, tau, h, before.get("speed", math.nan))
                     grid["speed_rate"] = (target + flank / c - speed) / tau
-                    grid["flank"], grid["flank_wheels"] = flank, wheels
                     grid["passes"].append({"track": track, "height": height, "speed": speed})
         grid["axle_speed"] = {"rear": speed, "front": speed * ratio - slow}
         share = {a: mm.drive_damping[a] / (mm.drive_damping[a] + mm.spin[a][1]) for a in LATERAL}
@@ -546,15 +600,23 @@ class ExtendedLoader(ReducedLoader):
         return grid["turning"]
 
     def _flank_force(self, track, speed: np.ndarray, h: float, before: dict | None = None) -> tuple[dict, dict]:
-        """Fore-aft force (N, forward +) of the bump flanks on each wheel along ``track``: the tyre's static load
-        times the slope of its effective road along the travel, against the travel (the horizontal part of the
-        resting sphere's normal force); with the effective roads (m) it takes. ``before``: the roads two and one
-        samples before (see :func:`.steering.road`)."""
+        """Fore-aft force (N, forward +) of the bump flanks on each wheel along ``track`` at the path's ``speed``
+        (m/s), as the path's passes take it: the tyre's static load times the slope s of its effective road along
+        the travel, against the travel (the horizontal part of the resting sphere's normal force), and the drag of
+        its axle's drive line (half of its c + b, the open differential's share) on the wheel spinning sqrt(1 + s^2)
+        faster as it rolls along the slope (:meth:`_extended_inputs`); with the effective roads (m) it takes.
+        ``before``: the roads two and one samples before (see :func:`.steering.road`). The ODE takes the rest: the
+        dynamic loads, the machine's place off the path (:func:`build_extended_graph`)."""
         height, rate = road(self.profiles, track, h, self.params.tyre_radius, RIGID_CONTACT, before)
         moving = np.abs(speed) > 0.05
         per_speed = np.divide(1.0, speed, out=np.zeros_like(speed), where=moving)
-        static = self.static()
-        return {w: -static[f"tyre_load_{w}"] * rate[w] * per_speed for w in WHEELS}, height
+        static, mm, out = self.static(), self.mass_model, {}
+        for w in WHEELS:
+            axle = next(a for a in LATERAL if a[0] == w[0])
+            slope = rate[w] * per_speed
+            drag = 0.5 * (mm.drive_damping[axle] + mm.spin[axle][1]) * speed * (np.sqrt(1.0 + slope**2) - 1.0)
+            out[w] = -static[f"tyre_load_{w}"] * slope - drag
+        return out, height
 
     def _grid_inputs(self, cmd, link, track, speed, rate, h, grid) -> dict[str, np.ndarray]:
         return self._extended_inputs(cmd, link, speed, rate, h, grid)
@@ -609,17 +671,22 @@ class ExtendedLoader(ReducedLoader):
         # moments about the CoM
         force, roll, pitch, yaw_moment = self._planar_loads(props, cmd, grid, speed, h)
         out["surge_force"], out["sway_force"] = force[0], force[1]
-        # on each axle's treads, between its fore-aft tyre springs and the ground: the bump flanks' force and what
-        # spinning the wheels up takes from the traction; a wheel's flank force also yaws the machine about the
-        # axle's centre (the open differential passes equal traction to both wheels)
-        flanks, accel = grid.get("flank_wheels", {}), np.empty(len(speed))
+        # on each axle's treads, between its fore-aft tyre springs and the ground: what spinning the wheels up
+        # takes from the traction; on bumps, the flanks' inputs, and a wheel rolls along its road's surface: on a
+        # slope s it spins sqrt(1 + s^2) faster for the same speed along the heading, and the axle's drive (through
+        # its open differential: the wheels' mean) sees that
+        bumps = bool(len(self.profiles.x))
+        if bumps:
+            out.update(self._flank_inputs(rate, out, c, s, grid.get("height", {}), h))
+        accel = np.empty(len(speed))
         for axle in LATERAL:
-            wheels = [w for w in WHEELS if w[0] == axle[0]]
-            backward(np.ascontiguousarray(out[f"axle_speed_{axle}"], float), h, accel)
-            out[f"tread_force_{axle}"] = sum(flanks.get(w, 0.0) for w in wheels) - self.mass_model.spin[axle][0] * accel
-            centre = 0.5 * sum(out[f"lever_y_{w}"] for w in wheels)
-            for w in wheels:
-                yaw_moment = yaw_moment - (out[f"lever_y_{w}"] - centre) * flanks.get(w, 0.0)
+            rolling = out[f"axle_speed_{axle}"]
+            if bumps:
+                wheels = [w for w in WHEELS if w[0] == axle[0]]
+                rolling = rolling * sum(np.sqrt(1.0 + out[f"slope_{w}"] ** 2) for w in wheels) / len(wheels)
+                out[f"drive_slip_{axle}"] = out[f"drive_slip_{axle}"] + rolling - out[f"axle_speed_{axle}"]
+            backward(np.ascontiguousarray(rolling, float), h, accel)
+            out[f"tread_force_{axle}"] = -self.mass_model.spin[axle][0] * accel
         accel = self._implement_accelerations(cmd, link, h)
         for name, mk in (("implement", p.linkage.boom_mass + p.linkage.bucket_mass), ("payload", props["m_p"])):
             ax, az = accel[name]
@@ -629,13 +696,32 @@ class ExtendedLoader(ReducedLoader):
             roll = roll + d[:, 1] * fz - d[:, 2] * fy
             pitch = pitch + d[:, 2] * fx - d[:, 0] * fz
             yaw_moment = yaw_moment + d[:, 0] * fy - d[:, 1] * fx
-        # a flank's force is the horizontal part of a normal force through the tread sphere's centre: on the
-        # treads (at ground level) above, and so moved up to the sphere's centre by a pitch moment
-        heights = grid.get("height", {})
-        for w, part in flanks.items():
-            pitch = pitch + (p.tyre_radius[w] + heights.get(w, 0.0)) * part
         out["roll_moment"], out["pitch_moment"], out["yaw_moment"] = roll, pitch, yaw_moment
         return out
+
+    def _flank_inputs(self, rate: dict, out: dict, c: np.ndarray, s: np.ndarray, heights: dict, h: float) -> dict:
+        """The bump flanks' inputs on the grid (step ``h`` s) for :func:`build_extended_graph`: each wheel's road
+        slope along its axle's heading, ``slope_<w>`` = its effective road's rate ``rate[w]`` (m/s) over the axle's
+        speed along the path (``out["axle_speed_<axle>"]``; zero below 0.05 m/s, where the rate tells no slope),
+        its rate along the heading ``curve_<w>`` (1/m: its causal rate over the axle's speed), and the levers
+        ``fore_<w>_<axis>`` of the chassis' pitch (and, on the front axle turned by alpha, c = cos alpha,
+        s = sin alpha, roll) rates at the tread sphere's centre, its radius plus the road's height ``heights[w]``
+        (m) above the axle's ground point."""
+        p, result, bend = self.params, {}, np.empty(len(c))
+        for w in WHEELS:
+            axle = next(a for a in LATERAL if a[0] == w[0])
+            speed = out[f"axle_speed_{axle}"]
+            moving = np.abs(speed) > 0.05
+            slope = np.divide(rate[w], speed, out=np.zeros(len(c)), where=moving)
+            backward(slope, h, bend)
+            result[f"slope_{w}"] = slope
+            result[f"curve_{w}"] = np.divide(bend, speed, out=np.zeros(len(c)), where=moving)
+            above = p.tyre_radius[w] + heights.get(w, 0.0)
+            if axle == "front":
+                result[f"fore_{w}_wy"], result[f"fore_{w}_wx"] = c * above, -s * above
+            else:
+                result[f"fore_{w}_wy"] = above + 0.0 * c
+        return result
 
     def _planar_loads(self, props: dict, cmd: Kinematics, grid: dict, speed: np.ndarray, h: float):
         """The d'Alembert loads of the path's planar motion on the grid (step ``h`` s): the rear axle's centre O
