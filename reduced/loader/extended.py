@@ -65,9 +65,11 @@ from ..vehicle import tyre
 from .graph import AXLE_DAMPING, AXLE_LAW
 from .linkage import POSE
 from .loads import backward, mass_properties, planar_loads
+from .loads import lag as _lag
 from .model import RIGID_CONTACT, ReducedLoader
 from .operator import Kinematics, Start
 from .params import LoaderParams, _inertia_about, _Parts, _subtree
+from .pipeline import Pipeline
 from .steering import path, road
 
 TYRE_JOINT = "tyre_{axis}_{wheel}"  # the full model's tyre springs along the hub's axes (slide, stiffness/damping)
@@ -364,17 +366,6 @@ def _hub_pose_kernel(artic, z, geometry, out) -> None:  # pragma: no cover - com
         out[0, i], out[1, i], out[2, i], out[3, i] = z0, roll, pitch, axle
 
 
-@njit(cache=True)
-def _lag(u: np.ndarray, tau: np.ndarray, h: float, v0: float) -> np.ndarray:  # pragma: no cover - compiled
-    """First-order lag tau dv/dt = u - v from v = ``v0`` (NaN: u[0]), trapezoidal on a grid of step ``h`` s."""
-    v = np.empty_like(u)
-    v[0] = u[0] if math.isnan(v0) else v0
-    for k in range(1, len(u)):
-        a = 0.5 * h / tau[k]
-        v[k] = (v[k - 1] * (1.0 - a) + a * (u[k - 1] + u[k])) / (1.0 + a)
-    return v
-
-
 def front_ratio(p: LoaderParams, artic: np.ndarray) -> np.ndarray:
     """The front axle centre's speed over the rear one's in a steady turn at articulation ``artic`` (rad):
     (lr + lf cos alpha) / (lf + lr cos alpha), as the full model's drives take it."""
@@ -418,6 +409,7 @@ class ExtendedLoader(ReducedLoader):
         geometry["pin"] = (self.mass_model.pin[0] + com[0] - origin[0], self.mass_model.pin[1] + com[1] - origin[1])
         self._hub_geometry = geometry
         self._hub_cache: tuple | None = None  # the last (artic, hubs, pose) of :meth:`_hub_pose`
+        self._pipeline: Pipeline | None = None  # the compiled stage-input pipeline, once used
         super().__init__(params, bumps)
         self._hub_rest = tuple(float(v[0]) for v in self._hub_pose(np.zeros(1), dict.fromkeys(WHEELS, 0.0)))
 
@@ -555,6 +547,14 @@ class ExtendedLoader(ReducedLoader):
         per_speed = np.divide(1.0, speed, out=np.zeros_like(speed), where=moving)
         static = self.static()
         return {w: -static[f"tyre_load_{w}"] * rate[w] * per_speed for w in WHEELS}, height
+
+    def _stage_rows(self, u: dict[str, np.ndarray], h: float, grid: dict) -> np.ndarray:
+        """On flat ground the compiled pipeline (:mod:`.pipeline`, one call a stretch), on bumps the numpy one."""
+        if len(self.profiles.x):
+            return super()._stage_rows(u, h, grid)
+        if self._pipeline is None:
+            self._pipeline = Pipeline(self)
+        return self._pipeline.rows(u, h, grid)
 
     def _grid_inputs(self, cmd, link, track, speed, rate, h, grid) -> dict[str, np.ndarray]:
         return self._extended_inputs(cmd, link, speed, rate, h, grid)

@@ -55,6 +55,17 @@ def backward(f: np.ndarray, h: float, out: np.ndarray, before: float = math.nan,
 
 
 @njit(cache=True)
+def lag(u: np.ndarray, tau: np.ndarray, h: float, v0: float) -> np.ndarray:  # pragma: no cover - compiled
+    """First-order lag tau dv/dt = u - v from v = ``v0`` (NaN: u[0]), trapezoidal on a grid of step ``h`` s."""
+    v = np.empty_like(u)
+    v[0] = u[0] if math.isnan(v0) else v0
+    for k in range(1, len(u)):
+        a = 0.5 * h / tau[k]
+        v[k] = (v[k - 1] * (1.0 - a) + a * (u[k - 1] + u[k])) / (1.0 + a)
+    return v
+
+
+@njit(cache=True)
 def loads(artic, speed, yaw, lift, tilt, held, link, const: LoadConstants, h, out) -> None:
     """Rows LOADS of ``out`` on the grid from the articulation (rad), the machine's speed (m/s) and heading
     (rad), the commanded cylinder lengths (m), the payload held, and ``link``: the linkage's POSE and RATES rows

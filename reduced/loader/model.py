@@ -13,6 +13,7 @@ on the integrator's stage grid and fed to the compiled bond graph as inputs.
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -172,16 +173,30 @@ class ReducedLoader:
                 f"reduced loader: duration and sample_rate must be > 0 (got {duration}, {sample_rate})"
             )
         dt = self.step_for(1.0 / sample_rate)
+        sample_every = steps_per(1.0 / sample_rate, dt, "reduced loader: sample period 1/sample_rate")
+        n_samples = int(round(duration * sample_rate))
+        nsteps = n_samples * sample_every
+        stage_t = np.arange(2 * nsteps + 1) * (0.5 * dt)
+        stage_t.flags.writeable = False  # handed to the caller's input function
         grid: dict[str, object] = {}
-
-        def system_inputs(t: np.ndarray) -> dict[str, np.ndarray]:
-            return self._stage_inputs(evaluate_inputs(inputs, t, INPUTS, "reduced loader"), 0.5 * dt, grid)
-
-        tr = self.system.simulate(self.x_eq, system_inputs, duration, dt, sample_rate)
-        every = 2 * steps_per(1.0 / sample_rate, dt, "reduced loader: sample period 1/sample_rate")
-        signals, bodies = self._signals(tr.t, tr.x, tr.y, grid, lambda a: a[::every][: len(tr.t)], poses)
-        stats = RunStats(tr.wall_time_s, tr.steps, tr.rhs_calls, "rk4", dt)
-        result = SimResult("reduced", tr.t, signals, stats, bodies)
+        rows = self._stage_rows(evaluate_inputs(inputs, stage_t, INPUTS, "reduced loader"), 0.5 * dt, grid)
+        if not np.isfinite(rows.sum()):  # one pass; the search only when something is not finite
+            bad = ~np.isfinite(rows)
+            if bad.any():
+                row, col = np.argwhere(bad)[0]
+                raise BondbenchError(f"{self.system.name}: input '{self.system.inputs[col]}' is not finite at "
+                                     f"t = {stage_t[row]:.6g} s")  # fmt: skip
+        self.system.check_timestep(dt, self.x_eq, rows[0])
+        begin = time.perf_counter()
+        x, y, error = self.system.advance(self.x_eq.copy(), rows, dt, nsteps, sample_every)
+        wall = time.perf_counter() - begin
+        if error is not None:
+            raise error
+        t = np.arange(n_samples + 1) / sample_rate
+        every = 2 * sample_every
+        signals, bodies = self._signals(t, x, y, grid, lambda a: a[::every][: len(t)], poses)
+        stats = RunStats(wall, nsteps, 4 * nsteps, "rk4", dt)
+        result = SimResult("reduced", t, signals, stats, bodies)
         if sink is not None:
             sink(result)
         return result
@@ -190,6 +205,14 @@ class ReducedLoader:
     def step_for(period: float) -> float:
         """The RK4 step (s) for samples every ``period`` s: the largest whole fraction of it up to DT_MAX."""
         return period / math.ceil(period / DT_MAX - 1e-9)
+
+    def _stage_rows(self, u: dict[str, np.ndarray], h: float, grid: dict) -> np.ndarray:
+        """:meth:`_stage_inputs` as the compiled loop takes them: a row a stage, the system's input order."""
+        values = self._stage_inputs(u, h, grid)
+        rows = np.empty((len(u["steer"]), len(self.system.inputs)))
+        for j, name in enumerate(self.system.inputs):
+            rows[:, j] = values[name]
+        return rows
 
     def _stage_inputs(self, u: dict[str, np.ndarray], h: float, grid: dict) -> dict[str, np.ndarray]:
         """The bond graph's inputs on a stretch of the stage grid (step ``h`` s) from the operator inputs ``u``

@@ -148,11 +148,7 @@ class ReducedLoaderStepper:
                 grid["start"] = self._start(j)
                 if not grid["start"]["held"]:
                     u["unload"][:] = 1.0  # a released payload stays released
-        values = self.loader._stage_inputs(u, self._h, grid)
-        rows = np.empty((size, len(self.loader.system.inputs)))
-        for j, name in enumerate(self.loader.system.inputs):
-            rows[:, j] = values[name]
-        self._values = rows
+        self._values = self.loader._stage_rows(u, self._h, grid)
         self._grid, self._u, self._first, self._covered = grid, u, first, covered
 
     def _start(self, j: int) -> dict:

@@ -1,0 +1,407 @@
+"""The extended reduced loader's stage-input pipeline on flat ground, compiled: one kernel call a stretch.
+
+:func:`stretch` computes, on a stretch of the RK4 stage grid (step ``h`` s), what
+:meth:`~.model.ReducedLoader._stage_inputs` computes for the extended variant without bumps, in one compiled call:
+the operator law and the drives (:func:`.operator.kinematics`), the loaded linkage (:meth:`.linkage.Linkage.loaded`),
+the path's articulation rate (:meth:`~.model.ReducedLoader._turning`), the drive line's lag on the path
+(:meth:`.extended.ExtendedLoader._travel_speed` without its bump passes), the path (:func:`.steering.path`) and the
+bond graph's inputs (:meth:`.extended.ExtendedLoader._extended_inputs` without the bump flanks), written straight
+into the graph's input rows (a row a stage, the system's input order). Every formula is the numpy pipeline's, in
+its order of operations, so the values agree with it to round-off (the transcendental functions are LLVM's, not
+numpy's); tests/test_loader_step_pipeline.py checks them against it. The numpy pipeline stays the bump path.
+
+A stretch's cost is then one call's dispatch and its arithmetic, not ~150 numpy calls: what lets the step interface
+prepare a stretch well inside a 1 kHz period (issue 15) and a whole run's inputs cost little beside its loop.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numba import njit
+
+from bondbench.mjcf.loader.operator import _operate, _Step
+from bondbench.mjcf.names import WHEELS
+
+from .linkage import POSE, RATES, _loaded
+from .loads import backward, lag, mass_properties, planar_loads
+from .operator import Kinematics, _follow, _gain, _stroke
+from .steering import Path2D, _integrate
+
+# the kernel's outputs, the extended graph's inputs (each written to its column of the system's input rows)
+OUTPUTS = (
+    "scale_mass", "scale_jz", "weight", "tilt_wx_wx", "tilt_wx_wy", "tilt_wy_wx", "tilt_wy_wy",
+    "drive_slip_front", "axle_speed_front", "drive_slip_rear", "axle_speed_rear",
+    "lever_x_fl", "lever_y_fl", "road_rate_fl", "lever_x_fr", "lever_y_fr", "road_rate_fr",
+    "lever_x_rl", "lever_y_rl", "road_rate_rl", "lever_x_rr", "lever_y_rr", "road_rate_rr",
+    "roll_drop_front", "roll_drop_rear", "lat_front_u", "lat_front_s", "lat_front_wx", "lat_front_wy", "lat_front_wz",
+    "lat_rear_wx", "lat_rear_wz", "long_front_u", "long_front_s", "long_front_wx", "long_front_wy", "long_front_wz",
+    "long_rear_wy", "long_rear_wz", "surge_force", "sway_force", "tread_force_front", "tread_force_rear",
+    "roll_moment", "pitch_moment", "yaw_moment",
+)  # fmt: skip
+# where a stretch starts (a float array): the articulation request one stage before (rad), the lagged articulation,
+# each piston's extension and its lagged extension at the first stage (rad, m; NaN: the command), the articulation
+# two and one stages before (rad; NaN: none), the path's start x, y (m), yaw (rad), the path speed there (m/s; NaN:
+# its target) and the payload's release jump of the centre of mass (x, y, z, m; NaN: not yet known)
+START = ("request", "artic", "lift_extension", "lift", "tilt_extension", "tilt", "artic_earlier", "artic_last",
+         "x", "y", "yaw", "speed", "jump_x", "jump_y", "jump_z")  # fmt: skip
+# the stretch's kinematics kept for the signals and the next stretch's start (rows of the kernel's ``kin``)
+KIN = ("artic", "request", "lift_extension", "tilt_extension", "lift", "tilt", "lift_length", "tilt_length", "turning",
+       "artic_rate", "speed", "speed_rate", "com_x", "com_y", "com_z", "jump_x", "jump_y", "jump_z")  # fmt: skip
+_K = {name: k for k, name in enumerate(KIN)}
+_LINK = len(POSE) + len(RATES)
+
+
+class Constants(NamedTuple):
+    """The kernel's numbers (see :class:`Pipeline`): per-stage gains of the drives' lags (-1: none), the steering
+    lag (s), the strokes (m), the cylinders' qpos0 lengths (m) and stiffness (N/m), the loaded lengths' stops (m),
+    payload and implement mass (kg), gravity (m/s^2), the travel ratio, lr and lf (m), half track (m), the drive
+    lines' damping and the spin damping and inertia at the contacts (front and rear, N s/m, kg), the total spin
+    inertia (kg), the home mass (kg) and inertias jx, jy, jz (kg m^2), the axle's inertia (kg m^2), the hinge (x, y
+    from the home centre of mass, m), the front frame's origin (m), the home centre of mass's height (m), the
+    front tyre's radius (m), the rear frame's origin (m, world) and the rear axle's centre from the home centre
+    of mass (m)."""
+
+    steer_gain: float
+    lift_gain: float
+    tilt_gain: float
+    steer_lag: float
+    lift_low: float
+    lift_high: float
+    tilt_low: float
+    tilt_high: float
+    lift_length0: float
+    tilt_length0: float
+    lift_stiffness: float
+    tilt_stiffness: float
+    lift_stop_low: float
+    lift_stop_high: float
+    tilt_stop_low: float
+    tilt_stop_high: float
+    payload_mass: float
+    implement_mass: float
+    gravity: float
+    travel_ratio: float
+    lr: float
+    lf: float
+    half_track: float
+    drive_front: float
+    drive_rear: float
+    spin_damping_front: float
+    spin_damping_rear: float
+    spin_mass_front: float
+    spin_mass_rear: float
+    spin_mass: float
+    home_mass: float
+    home_jx: float
+    home_jy: float
+    home_jz: float
+    axle_inertia: float
+    pin_x: float
+    pin_y: float
+    front_x: float
+    front_y: float
+    front_z: float
+    com_height: float
+    front_radius: float
+    origin_x: float
+    origin_y: float
+    origin_z: float
+    axle_x: float
+    axle_y: float
+
+
+class Pipeline:
+    """The compiled pipeline of one extended loader ``model`` (built once; see
+    :meth:`.extended.ExtendedLoader._stage_rows`): its constants, the arrays the kernel reads and each output's
+    column in the system's inputs."""
+
+    def __init__(self, model) -> None:
+        self.model = m = model
+        p, mm, home = m.params, m.mass_model, m._home
+        lk, op, drives = p.linkage, p.operator, p.drives
+        inputs = m.system.inputs
+        if sorted(inputs) != sorted(OUTPUTS):
+            raise ValueError(f"the compiled pipeline's outputs are not the graph's inputs ({sorted(inputs)})")
+        self.columns = np.array([inputs.index(name) for name in OUTPUTS], np.int64)
+        self.width = len(inputs)
+        self.geometry = lk.geometry
+        self.anchors = np.array([p.anchors[w] for w in WHEELS], float)
+        self.fixed = np.array([mm.rear.com, mm.front.com], float)
+        self.group_masses = np.array([mm.rear.mass, mm.front.mass], float)
+        self.inertias = m._inertias
+        self._h = math.nan
+        self._constants: Constants | None = None
+        base = dict(
+            steer_lag=drives.steer_lag,
+            lift_low=op.lift_stroke[0], lift_high=op.lift_stroke[1], tilt_low=op.tilt_stroke[0],
+            tilt_high=op.tilt_stroke[1], lift_length0=lk.lift_length0, tilt_length0=lk.tilt_length0,
+            lift_stiffness=drives.lift_stiffness, tilt_stiffness=drives.tilt_stiffness,
+            lift_stop_low=m._lift_stops[0], lift_stop_high=m._lift_stops[1], tilt_stop_low=m._tilt_stops[0],
+            tilt_stop_high=m._tilt_stops[1], payload_mass=p.payload_mass, implement_mass=m._implement_mass,
+            gravity=p.gravity, travel_ratio=m.travel_ratio, lr=p.lr, lf=p.lf, half_track=p.track,
+            drive_front=mm.drive_damping["front"], drive_rear=mm.drive_damping["rear"],
+            spin_damping_front=mm.spin["front"][1], spin_damping_rear=mm.spin["rear"][1],
+            spin_mass_front=mm.spin["front"][0], spin_mass_rear=mm.spin["rear"][0],
+            spin_mass=sum(j for j, _ in mm.spin.values()), home_mass=home["mass"], home_jx=home["jx"],
+            home_jy=home["jy"], home_jz=home["jz"], axle_inertia=p.axle.inertia, pin_x=mm.pin[0], pin_y=mm.pin[1],
+            front_x=p.front_origin[0], front_y=p.front_origin[1], front_z=p.front_origin[2], com_height=p.com[2],
+            front_radius=p.tyre_radius["fl"], origin_x=p.rear_frame_origin[0], origin_y=p.rear_frame_origin[1],
+            origin_z=p.rear_frame_origin[2],
+            axle_x=float(np.array(p.rear_frame_origin[:2])[0] - np.array(p.com[:2])[0]),
+            axle_y=float(np.array(p.rear_frame_origin[:2])[1] - np.array(p.com[:2])[1]),
+        )  # fmt: skip
+        self._base = {k: float(v) for k, v in base.items()}
+
+    def constants(self, h: float) -> Constants:
+        """The constants for a stage step ``h`` (s), kept while it stays."""
+        if h != self._h:
+            d = self.model.params.drives
+            self._constants = Constants(steer_gain=_gain(h, d.steer_lag), lift_gain=_gain(h, d.lift_lag),
+                                        tilt_gain=_gain(h, d.tilt_lag), **self._base)  # fmt: skip
+            self._h = h
+        return self._constants
+
+    def rows(self, u: dict[str, np.ndarray], h: float, grid: dict) -> np.ndarray:
+        """The graph's input rows (a stage a row, the system's input order) on the stretch of operator inputs ``u``
+        (INPUTS arrays, step ``h`` s), from ``grid["start"]`` (see :meth:`~.model.ReducedLoader._stage_inputs`);
+        ``grid`` gets what the numpy pipeline keeps in it (the signals' and the next stretch's)."""
+        m, op = self.model, self.model.params.operator
+        start = grid.get("start") or {}
+        begin = np.full(len(START), math.nan)
+        kin0 = start.get("kinematics")
+        begin[0] = kin0.request if kin0 is not None else 0.0
+        if kin0 is not None:
+            begin[1:6] = kin0.artic, kin0.lift_extension, kin0.lift, kin0.tilt_extension, kin0.tilt
+        else:
+            begin[2], begin[4] = 0.0, 0.0
+        if start.get("artic_before") is not None:
+            begin[6:8] = start["artic_before"]
+        begin[8:11] = start["path"] if start.get("path") is not None else (*m.params.rear_frame_origin[:2], 0.0)
+        begin[11] = start.get("first_speed", start.get("speed", math.nan))
+        if start.get("release_jump") is not None:
+            begin[12:15] = start["release_jump"]
+        levers = ("steer", "speed", "lift_lever", "tilt_lever", "unload")
+        steer, speed, lift, tilt, unload = (np.ascontiguousarray(u[k], float) for k in levers)
+        n = len(steer)
+        step = _Step(gain=op.steer_gain, limit=op.artic_limit, max_step=op.steer_rate * h, start=float(begin[0]),
+                     lift_speed=op.lift_speed, tilt_speed=op.tilt_speed, k_load=op.k_load,
+                     payload_mass=op.payload_mass, rated_mass=op.payload_rated_mass)  # fmt: skip
+        rows = np.empty((n, self.width))
+        kin, link, lengths, track = np.empty((len(KIN), n)), np.empty((_LINK, n)), np.empty((2, n)), np.empty((11, n))
+        held = np.empty(n, np.bool_)
+        props = np.empty((24, n))
+        flags = stretch(steer, speed, lift, tilt, unload, h, step, self.constants(h), self.geometry, self.anchors,
+                        self.fixed, self.group_masses, self.inertias, begin, self.columns, rows, kin, link, lengths,
+                        track, held, props)  # fmt: skip
+        k = _K
+        extension, followed = (kin[k["lift_extension"]], kin[k["tilt_extension"]]), (kin[k["lift"]], kin[k["tilt"]])
+        cmd = Kinematics(kin[k["artic"]], kin[k["lift_length"]], kin[k["tilt_length"]], held, kin[k["request"]],
+                         extension, followed)  # fmt: skip
+        zero = np.zeros(n)
+        wheels = {w: (track[3 + 2 * j], track[4 + 2 * j]) for j, w in enumerate(WHEELS)}
+        speeds = kin[k["speed"]]
+        grid.update(cmd=cmd, link=link, lift=lengths[0], tilt=lengths[1], track=Path2D(track[0], track[1], track[2],
+                    wheels), height=dict.fromkeys(WHEELS, zero), speed=speeds, turning=kin[k["turning"]],
+                    artic_rate=kin[k["artic_rate"]], com=kin[k["com_x"] : k["com_z"] + 1].T,
+                    jump=kin[k["jump_x"] : k["jump_z"] + 1].T)  # fmt: skip
+        if flags & 1:  # the drive line's lag ran (every c > 0)
+            grid["speed_rate"] = kin[k["speed_rate"]]
+        if flags & 2:  # the payload released on the stretch
+            grid["release_jump"] = begin[12:15].copy()
+        return rows
+
+
+@njit(cache=True, error_model="numpy")
+def stretch(steer, speed_lever, lift_lever, tilt_lever, unload, h, step, c, geometry, anchors, fixed, group_masses,
+            inertias, begin, columns, rows, kin, link, lengths, track, held, props) -> int:  # fmt: skip
+    """One stretch of the pipeline (see the module's docstring): the levers' arrays (steer rad, speed m/s, lift and
+    tilt -1..1, unload) on stages every ``h`` s, the operator law's :class:`~bondbench.mjcf.loader.operator._Step`
+    ``step``, the :class:`Constants` ``c``, the linkage's GEOMETRY record array, the wheel anchors (WHEELS order, x,
+    y from the home centre of mass, m), the rear and front groups' centres (m) and masses (kg), the parts' own
+    inertias, the START values ``begin`` (its release jump filled in when found). Fills ``rows`` (the graph's
+    inputs, OUTPUTS in their ``columns``), ``kin`` (rows KIN), the linkage rows ``link`` (POSE, RATES), the loaded
+    cylinder lengths ``lengths`` (m), the path ``track`` (rows of :func:`.steering._integrate`), ``held`` and the
+    mass properties ``props`` (rows of :func:`.loads.mass_properties`). Returns flags: 1 the drive line's lag ran,
+    2 the payload is released on the stretch."""
+    n = steer.shape[0]
+    flags = 0
+    artic, request = kin[0], kin[1]
+    lift, tilt = kin[4], kin[5]
+    # the operator law and the drives (operator.kinematics)
+    _operate(steer, lift_lever, tilt_lever, unload, step, artic, lift, tilt, held)
+    request[:] = artic
+    _follow(artic, c.steer_gain, begin[1])
+    _stroke(lift, h, c.lift_low, c.lift_high, begin[2])
+    _stroke(tilt, h, c.tilt_low, c.tilt_high, begin[4])
+    kin[2, :] = lift
+    kin[3, :] = tilt
+    _follow(lift, c.lift_gain, begin[3])
+    _follow(tilt, c.tilt_gain, begin[5])
+    lift_length, tilt_length = kin[6], kin[7]
+    payload = np.empty(n)
+    m_p = np.empty(n)
+    for i in range(n):
+        lift_length[i] = c.lift_length0 + lift[i]
+        tilt_length[i] = c.tilt_length0 + tilt[i]
+        m_p[i] = c.payload_mass * (1.0 if held[i] else 0.0)
+        payload[i] = m_p[i] * c.gravity
+    # the loaded linkage (model._linkage) and the path's articulation rate (model._turning)
+    _loaded(geometry, lift_length, tilt_length, payload, c.gravity, c.lift_stiffness, c.tilt_stiffness,
+            c.lift_stop_low, c.lift_stop_high, c.tilt_stop_low, c.tilt_stop_high, link, lengths)  # fmt: skip
+    turning = kin[8]
+    backward(artic, h, turning, begin[7], begin[6])
+    # the drive line's lag on the path (extended._travel_speed, flat ground)
+    artic_rate, speed, speed_rate = kin[9], kin[10], kin[11]
+    lagged = c.steer_lag > 0.0
+    commanded, ratio, ratio_cmd, slow, damping = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    cr, cf, br, bf = c.drive_rear, c.drive_front, c.spin_damping_rear, c.spin_damping_front
+    positive = True
+    cos, sin = np.empty(n), np.empty(n)  # of the articulation
+    for i in range(n):
+        artic_rate[i] = (request[i] - artic[i]) / c.steer_lag if lagged else turning[i]
+        cos[i], sin[i] = math.cos(artic[i]), math.sin(artic[i])
+        ca, sa = cos[i], sin[i]
+        ratio[i] = (c.lr + c.lf * ca) / (c.lf + c.lr * ca)
+        cq = math.cos(request[i])
+        ratio_cmd[i] = (c.lr + c.lf * cq) / (c.lf + c.lr * cq)
+        slow[i] = c.lr * c.lf * sa * artic_rate[i] / (c.lr * ca + c.lf)
+        commanded[i] = c.travel_ratio * speed_lever[i]
+        damping[i] = cr + br + (cf + bf) * (ratio[i] * ratio[i])
+        positive = positive and damping[i] > 0.0
+    if positive:
+        flags |= 1
+        target, tau = np.empty(n), np.empty(n)
+        for i in range(n):
+            v = commanded[i]
+            target[i] = (cr * v + ratio[i] * (cf * v * ratio_cmd[i] + (cf + bf) * slow[i])) / damping[i]
+            tau[i] = (c.home_mass - c.payload_mass * (0.0 if held[i] else 1.0) + c.spin_mass) / damping[i]
+        speed[:] = lag(target, tau, h, begin[11])
+        for i in range(n):
+            speed_rate[i] = (target[i] - speed[i]) / tau[i]
+        along = speed_rate
+    else:
+        speed[:] = commanded
+        along = np.empty(n)
+        backward(speed, h, along)
+    axle_front, axle_rear = np.empty(n), speed
+    share_r, share_f = cr / (cr + c.spin_damping_rear), cf / (cf + c.spin_damping_front)
+    for i in range(n):
+        axle_front[i] = speed[i] * ratio[i] - slow[i]
+    # the path (steering.path)
+    _integrate(speed, artic, turning, h, c.lr, c.lf, c.half_track, begin[8], begin[9], begin[10], track)
+    # the mass properties (extended._mass_properties), the payload's release jump taken out of the smooth path
+    points = np.empty((4, 3, n))
+    masses = np.empty((4, n))
+    for i in range(n):
+        for j in range(2):
+            points[j, 0, i], points[j, 1, i], points[j, 2, i] = fixed[j, 0], fixed[j, 1], fixed[j, 2]
+            masses[j, i] = group_masses[j]
+        points[2, 0, i], points[2, 1, i], points[2, 2, i] = c.front_x + link[6, i], c.front_y, c.front_z + link[7, i]
+        points[3, 0, i], points[3, 1, i], points[3, 2, i] = c.front_x + link[4, i], c.front_y, c.front_z + link[5, i]
+        masses[2, i], masses[3, i] = c.implement_mass, m_p[i]
+    turns = np.array([0, 1, 1, 1], np.int64)
+    mass_properties(artic, points, turns, masses, inertias, c.pin_x, c.pin_y, c.axle_inertia, props)
+    released = -1
+    for i in range(n):
+        if not held[i]:
+            released = i
+            break
+    jx, jy, jz = 0.0, 0.0, 0.0
+    if released >= 0:
+        flags |= 2
+        if begin[12] != begin[12]:  # the release's sample, the payload still in
+            k = released
+            one_points = np.ascontiguousarray(points[:, :, k : k + 1])
+            one_masses = np.ascontiguousarray(masses[:, k : k + 1])
+            one_masses[3, 0] = c.payload_mass * 1.0
+            one = np.empty((24, 1))
+            mass_properties(artic[k : k + 1].copy(), one_points, turns, one_masses, inertias, c.pin_x, c.pin_y,
+                            c.axle_inertia, one)  # fmt: skip
+            begin[12], begin[13], begin[14] = one[1, 0] - props[1, k], one[2, 0] - props[2, k], one[3, 0] - props[3, k]
+        jx, jy, jz = begin[12], begin[13], begin[14]
+    for i in range(n):
+        for a, jmp in ((0, jx), (1, jy), (2, jz)):
+            com = props[1 + a, i]
+            smooth = com if held[i] else com + jmp
+            kin[12 + a, i] = smooth
+            kin[15 + a, i] = com - smooth
+    drift = np.empty(n)
+    backward(kin[14].copy(), h, drift)
+    # the planar d'Alembert loads (extended._planar_loads, _artic_accel)
+    artic_accel = np.empty(n)
+    if lagged:
+        before = begin[0]
+        for i in range(n):
+            artic_accel[i] = ((request[i] - before) / h - artic_rate[i]) / c.steer_lag
+            before = request[i]
+    else:
+        backward(artic_rate, h, artic_accel)
+    turn, turn_rate = np.empty(n), np.empty(n)
+    for i in range(n):
+        sa, ca = sin[i], cos[i]
+        across = c.lr * ca + c.lf
+        turn[i] = (speed[i] * sa - c.lf * artic_rate[i]) / across
+        turn_rate[i] = (
+            along[i] * sa + speed[i] * ca * artic_rate[i] - c.lf * artic_accel[i] + turn[i] * c.lr * sa * artic_rate[i]
+        ) / across
+    planar = np.empty((5, n))
+    planar_loads(props, turns, masses, artic_rate, turn, turn_rate, artic_accel, speed, along, c.axle_x, c.axle_y,
+                 c.pin_x, c.pin_y, planar)  # fmt: skip
+    # the treads' force (spinning the wheels up) and the implement's and payload's accelerations in the frame
+    accel_front, accel_rear = np.empty(n), np.empty(n)
+    backward(axle_front, h, accel_front)
+    backward(np.ascontiguousarray(axle_rear), h, accel_rear)
+    rate, a_lift, a_tilt = np.empty(n), np.empty(n), np.empty(n)
+    backward(lift_length, h, rate)
+    backward(rate, h, a_lift)
+    backward(tilt_length, h, rate)
+    backward(rate, h, a_tilt)
+    out = np.empty(len(columns))
+    for i in range(n):
+        mass, cx, cy, cz = props[0, i], props[1, i], props[2, i], props[3, i]
+        pj_x, pj_y, pj_jxy = props[4, i], props[5, i], props[7, i]
+        # the roll-pitch inertia's principal axes (extended._principal)
+        theta = 0.0 if pj_jxy == 0.0 else 0.5 * math.atan(2.0 * pj_jxy / (pj_x - pj_y))
+        ct, st = math.cos(theta), math.sin(theta)
+        i1 = ct * ct * pj_x + 2.0 * st * ct * pj_jxy + st * st * pj_y
+        i2 = st * st * pj_x - 2.0 * st * ct * pj_jxy + ct * ct * pj_y
+        k1, k2 = math.sqrt(c.home_jx / i1), math.sqrt(c.home_jy / i2)
+        ca, sa = cos[i], sin[i]
+        out[0], out[1], out[2] = math.sqrt(c.home_mass / mass), math.sqrt(c.home_jz / props[6, i]), mass * c.gravity
+        out[3], out[4], out[5], out[6] = ct * k1, -st * k2, st * k1, ct * k2
+        v = commanded[i]
+        out[7], out[8] = axle_front[i] - v * ratio_cmd[i] * share_f, axle_front[i]
+        out[9], out[10] = axle_rear[i] - v * 1.0 * share_r, axle_rear[i]
+        for w in range(4):
+            ax, ay = anchors[w, 0], anchors[w, 1]
+            if w < 2:  # a front wheel: turned about the hinge
+                ax, ay = (c.pin_x + ca * (ax - c.pin_x) - sa * (ay - c.pin_y),
+                          c.pin_y + sa * (ax - c.pin_x) + ca * (ay - c.pin_y))  # fmt: skip
+            out[11 + 3 * w], out[12 + 3 * w], out[13 + 3 * w] = ax - cx, ay - cy, 0.0 + drift[i]
+        height = c.com_height + cz
+        gx, gy = 0.5 * (out[11] + out[14]), 0.5 * (out[12] + out[15])
+        rx, ry = 0.5 * (out[17] + out[20]), 0.5 * (out[18] + out[21])
+        out[23], out[24] = height - c.front_radius, height - c.origin_z
+        out[25], out[26], out[27], out[28], out[29] = -sa, ca, ca * height, sa * height, sa * gy + ca * gx
+        out[30], out[31] = height - c.origin_z, rx
+        out[32], out[33], out[34], out[35], out[36] = ca, sa, sa * height, -ca * height, sa * gx - ca * gy
+        out[37], out[38] = -height, -ry
+        surge, sway, roll, pitch, yaw = planar[0, i], planar[1, i], planar[2, i], planar[3, i], planar[4, i]
+        out[41] = 0.0 - c.spin_mass_front * accel_front[i]
+        out[42] = 0.0 - c.spin_mass_rear * accel_rear[i]
+        for r, row, mk in ((10, 16, c.implement_mass), (8, 20, m_p[i])):  # the implement, then the payload
+            ax = link[r, i] * a_lift[i] + link[r + 4, i] * a_tilt[i]
+            az = link[r + 1, i] * a_lift[i] + link[r + 5, i] * a_tilt[i]
+            dx, dy, dz = props[row, i] - cx, props[row + 1, i] - cy, props[row + 2, i] - cz
+            fx, fy, fz = -mk * ca * ax, -mk * sa * ax, -mk * az
+            surge, sway = surge + fx, sway + fy
+            roll = roll + dy * fz - dz * fy
+            pitch = pitch + dz * fx - dx * fz
+            yaw = yaw + dx * fy - dy * fx
+        out[39], out[40], out[43], out[44], out[45] = surge, sway, roll, pitch, yaw
+        for j in range(columns.shape[0]):
+            rows[i, columns[j]] = out[j]
+    return flags
