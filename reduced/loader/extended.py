@@ -53,7 +53,6 @@ from pathlib import Path
 
 import mujoco
 import numpy as np
-from numba import njit
 
 from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import ModelFileError
@@ -69,7 +68,7 @@ from .loads import lag as _lag
 from .model import RIGID_CONTACT, ReducedLoader
 from .operator import Kinematics, Start
 from .params import LoaderParams, _inertia_about, _Parts, _subtree
-from .pipeline import Pipeline
+from .pipeline import Pipeline, hub_pose, tilt_height
 from .steering import path, road
 
 TYRE_JOINT = "tyre_{axis}_{wheel}"  # the full model's tyre springs along the hub's axes (slide, stiffness/damping)
@@ -329,43 +328,6 @@ def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float])
     return g
 
 
-def _tilt(roll: np.ndarray, pitch: np.ndarray, point: tuple[float, float, float]) -> np.ndarray:
-    """Height (m) of a frame ``point`` (x, y, z from the frame's origin) above the origin once the frame is
-    Ry(pitch) Rx(roll)."""
-    x, y, z = point
-    return -np.sin(pitch) * x + np.cos(pitch) * (np.sin(roll) * y + np.cos(roll) * z)
-
-
-@njit(cache=True)
-def _hub_pose_kernel(artic, z, geometry, out) -> None:  # pragma: no cover - compiled
-    """Per sample, :meth:`ExtendedLoader._hub_pose`: rows of ``z`` the wheel centres' heights (m; WHEELS order),
-    rows of ``geometry`` fl, fr, the pin, rl, rr (x, y, z from the rear frame's origin at qpos0, m); rows of ``out``
-    the pivot's height (m), roll, pitch and axle roll (rad). Three fixed-point passes."""
-    px, py = geometry[2, 0], geometry[2, 1]
-    half = 0.5 * (geometry[3, 1] - geometry[4, 1])
-    rear_x, rear_z = 0.5 * (geometry[3, 0] + geometry[4, 0]), 0.5 * (geometry[3, 2] + geometry[4, 2])
-    hl, hr = geometry[0, 2], geometry[1, 2]
-    for i in range(artic.shape[0]):
-        c, s = math.cos(artic[i]), math.sin(artic[i])
-        dxl, dyl = geometry[0, 0] - px, geometry[0, 1] - py
-        dxr, dyr = geometry[1, 0] - px, geometry[1, 1] - py
-        xl, yl = px + c * dxl - s * dyl, py + s * dxl + c * dyl
-        xr, yr = px + c * dxr - s * dyr, py + s * dxr + c * dyr
-        zl, zr, zrl, zrr = z[0, i], z[1, i], z[2, i], z[3, i]
-        roll, pitch, axle, z0 = 0.0, 0.0, 0.0, 0.0
-        det = -xl * yr + xr * yl
-        for _ in range(3):
-            cp = math.cos(pitch)
-            z0 = 0.5 * (zrl + zrr) + math.sin(pitch) * rear_x - cp * math.cos(roll + axle) * rear_z
-            # z_w - z0 - cos(pitch) cos(roll) z_w0 = -x_w sin(pitch) + y_w cos(pitch) sin(roll), w = fl, fr
-            bl = zl - z0 - cp * math.cos(roll) * hl
-            br = zr - z0 - cp * math.cos(roll) * hr
-            pitch = math.asin(min(max((bl * yr - br * yl) / det, -1.0), 1.0))
-            roll = math.asin(min(max((-xl * br + xr * bl) / det / math.cos(pitch), -1.0), 1.0))
-            axle = math.asin(min(max((zrl - zrr) / (2.0 * half * math.cos(pitch)), -1.0), 1.0)) - roll
-        out[0, i], out[1, i], out[2, i], out[3, i] = z0, roll, pitch, axle
-
-
 def front_ratio(p: LoaderParams, artic: np.ndarray) -> np.ndarray:
     """The front axle centre's speed over the rear one's in a steady turn at articulation ``artic`` (rad):
     (lr + lf cos alpha) / (lf + lr cos alpha), as the full model's drives take it."""
@@ -556,6 +518,12 @@ class ExtendedLoader(ReducedLoader):
             self._pipeline = Pipeline(self)
         return self._pipeline.rows(u, h, grid)
 
+    def _signals_at(self, t, x, y, grid: dict, ends: np.ndarray, poses: bool = True):
+        """On a stretch of the compiled pipeline its compiled signals (:meth:`.pipeline.Pipeline.signals`)."""
+        if "compiled" in grid:
+            return self._pipeline.signals(t, y, grid, ends, poses)
+        return super()._signals_at(t, x, y, grid, ends, poses)
+
     def _grid_inputs(self, cmd, link, track, speed, rate, h, grid) -> dict[str, np.ndarray]:
         return self._extended_inputs(cmd, link, speed, rate, h, grid)
 
@@ -712,7 +680,8 @@ class ExtendedLoader(ReducedLoader):
         axle pivot's height) and its absolute roll and pitch (rad). See :meth:`_hub_pose`."""
         p, (z0, roll, pitch, _) = self.params, self._hub_pose(artic, hubs)
         local = np.array([point[0] + p.com[0] - p.rear_frame_origin[0], point[1] + p.com[1] - p.rear_frame_origin[1]])
-        rise = z0 + _tilt(roll, pitch, (*local, 0.0)) - self._hub_rest[0] - _tilt(*self._hub_rest[1:3], (*local, 0.0))
+        rest = self._hub_rest
+        rise = z0 + tilt_height(roll, pitch, (*local, 0.0)) - rest[0] - tilt_height(*rest[1:3], (*local, 0.0))
         return rise, roll, pitch
 
     def _chassis_signals(self, x: np.ndarray, artic: np.ndarray, shift: tuple, hubs: dict) -> dict[str, np.ndarray]:
@@ -720,7 +689,7 @@ class ExtendedLoader(ReducedLoader):
         the wheel centres' heights (:meth:`_hub_pose`)."""
         z0, roll, pitch, axle = self._hub_pose(artic, hubs)
         r0, rest = self._hub_rest, self.mass_model.rear_frame_com
-        heave = z0 + _tilt(roll, pitch, rest) - r0[0] - _tilt(r0[1], r0[2], rest)
+        heave = z0 + tilt_height(roll, pitch, rest) - r0[0] - tilt_height(r0[1], r0[2], rest)
         return {"heave": heave, "roll": roll - r0[1], "pitch": pitch - r0[2], "axle_roll": axle - r0[3]}
 
     def _hub_pose(self, artic: np.ndarray, hubs: dict) -> tuple[np.ndarray, ...]:
@@ -739,7 +708,7 @@ class ExtendedLoader(ReducedLoader):
         return pose
 
     def _solve_hub_pose(self, artic: np.ndarray, hubs: dict) -> tuple[np.ndarray, ...]:
-        """:meth:`_hub_pose`, computed (:func:`_hub_pose_kernel`)."""
+        """:meth:`_hub_pose`, computed (:func:`.pipeline.hub_pose`)."""
         p, g = self.params, self._hub_geometry
         n = len(artic)
         z = np.empty((len(WHEELS), n))
@@ -747,7 +716,7 @@ class ExtendedLoader(ReducedLoader):
             z[k] = p.tyre_radius[w] - self.compression[w] + np.broadcast_to(hubs[w], (n,))
         geometry = np.array([[*g["fl"]], [*g["fr"]], [*g["pin"], 0.0], [*g["rl"]], [*g["rr"]]], float)
         out = np.empty((4, n))
-        _hub_pose_kernel(np.ascontiguousarray(artic, float), z, geometry, out)
+        hub_pose(np.ascontiguousarray(artic, float), z, geometry, out)
         return out[0], out[1], out[2], out[3]
 
     def anchors(self, alpha: float) -> dict[str, tuple[float, float]]:

@@ -228,8 +228,12 @@ def _points(g: np.void, lift: float, boom: float, bucket: float):
     """:func:`_pose` from the boom's and the bucket's rotations (rad)."""
     if lift != lift or boom != boom or bucket != bucket:
         return np.nan, np.nan, np.nan, np.nan, np.nan, np.nan
-    cb, sb = math.cos(bucket), math.sin(bucket)
-    co, so = math.cos(boom), math.sin(boom)
+    return _turned(g, boom, bucket, math.cos(boom), math.sin(boom), math.cos(bucket), math.sin(bucket))
+
+
+@njit(cache=True)
+def _turned(g: np.void, boom: float, bucket: float, co: float, so: float, cb: float, sb: float):
+    """:func:`_points` of finite rotations (rad) with their cosines and sines."""
     qx, qz = g.bucket_pin.x - g.boom_pivot.x, g.bucket_pin.z - g.boom_pivot.z  # bucket pin from the boom pivot
     lx, lz = qx + cb * g.payload.x - sb * g.payload.z, qz + sb * g.payload.x + cb * g.payload.z
     kx, kz = qx + cb * g.bucket_com.x - sb * g.bucket_com.z, qz + sb * g.bucket_com.x + cb * g.bucket_com.z
@@ -276,12 +280,16 @@ def _pose_rates(g: np.void, lift: float, tilt: float, out: np.ndarray, i: int) -
     implement points' derivatives by the lengths through the chain of circle intersections (the boom turns with
     the lift length alone, the bucket on the boom with the tilt length alone)."""
     boom, (bucket, bucket_rate) = _turn(g.lift, lift), _bucket(g, tilt)
-    _fill(g, _points(g, lift, boom, bucket), out, i)
+    if lift != lift or boom != boom or bucket != bucket:
+        _fill(g, _points(g, lift, boom, bucket), out, i)
+        co, so = cb, sb = math.nan, math.nan
+    else:  # the rotations' cosines and sines once, for the points and their rates
+        co, so, cb, sb = math.cos(boom), math.sin(boom), math.cos(bucket), math.sin(bucket)
+        _fill(g, _turned(g, boom, bucket, co, so, cb, sb), out, i)
     boom_rate = _arm_rate(g.lift, lift)  # rad/m
     # a point p turned by the boom about its pivot moves along perp(p - pivot) per boom rad; turned by the bucket
     # about its pin (on the boom), along the boom's turn of perp(p - pin)
-    o, co, so = g.boom_pivot, math.cos(out[0, i]), math.sin(out[0, i])
-    cb, sb = math.cos(out[1, i]), math.sin(out[1, i])
+    o = g.boom_pivot
     share = g.bucket_mass / (g.boom_mass + g.bucket_mass)
     for r, (px, pz, weight) in enumerate(((g.payload.x, g.payload.z, 1.0), (g.bucket_com.x, g.bucket_com.z, share))):
         lx, lz = weight * (-(sb * px + cb * pz)), weight * (cb * px - sb * pz)  # perp(R(bucket) p), boom frame

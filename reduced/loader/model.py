@@ -193,8 +193,7 @@ class ReducedLoader:
         if error is not None:
             raise error
         t = np.arange(n_samples + 1) / sample_rate
-        every = 2 * sample_every
-        signals, bodies = self._signals(t, x, y, grid, lambda a: a[::every][: len(t)], poses)
+        signals, bodies = self._signals_at(t, x, y, grid, np.arange(len(t)) * (2 * sample_every), poses)
         stats = RunStats(wall, nsteps, 4 * nsteps, "rk4", dt)
         result = SimResult("reduced", t, signals, stats, bodies)
         if sink is not None:
@@ -230,6 +229,11 @@ class ReducedLoader:
         height, rate = road(self.profiles, track, h, self.params.tyre_radius, RIGID_CONTACT, start.get("road"))
         grid.update(cmd=cmd, link=link, lift=lift, tilt=tilt, track=track, height=height, speed=speed)
         return self._grid_inputs(cmd, link, track, speed, rate, h, grid)
+
+    def _signals_at(self, t: np.ndarray, x: np.ndarray, y: np.ndarray, grid: dict, ends: np.ndarray,
+                    poses: bool = True) -> tuple[dict, dict]:  # fmt: skip
+        """:meth:`_signals` at the stages ``ends`` (indices into the stage grid's arrays)."""
+        return self._signals(t, x, y, grid, lambda a: a[ends], poses)
 
     def _signals(self, t: np.ndarray, x: np.ndarray, y: np.ndarray, grid: dict, pick, poses: bool = True):
         """Every signal of SIGNALS and the poses (``poses`` False: none, {}) at the samples ``t`` (s) from the states

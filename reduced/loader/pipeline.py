@@ -22,8 +22,9 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from bondbench.mjcf.loader.names import SIGNALS
 from bondbench.mjcf.loader.operator import _operate, _Step
-from bondbench.mjcf.names import WHEELS
+from bondbench.mjcf.names import WHEELS, names_of
 
 from .linkage import POSE, RATES, _loaded
 from .loads import backward, lag, mass_properties, planar_loads
@@ -51,6 +52,8 @@ START = ("request", "artic", "lift_extension", "lift", "tilt_extension", "tilt",
 KIN = ("artic", "request", "lift_extension", "tilt_extension", "lift", "tilt", "lift_length", "tilt_length", "turning",
        "artic_rate", "speed", "speed_rate", "com_x", "com_y", "com_z", "jump_x", "jump_y", "jump_z")  # fmt: skip
 _K = {name: k for k, name in enumerate(KIN)}
+SIGNAL_NAMES = tuple(names_of(SIGNALS))
+BODIES = ("rear_frame", *(f"wheel_{w}" for w in WHEELS))  # the poses' bodies, :meth:`~.model.ReducedLoader._poses`
 _LINK = len(POSE) + len(RATES)
 
 
@@ -134,6 +137,7 @@ class Pipeline:
         self.inertias = m._inertias
         self._h = math.nan
         self._constants: Constants | None = None
+        self._signal_constants: tuple | None = None
         base = dict(
             steer_lag=drives.steer_lag,
             lift_low=op.lift_stroke[0], lift_high=op.lift_stroke[1], tilt_low=op.tilt_stroke[0],
@@ -207,11 +211,106 @@ class Pipeline:
                     wheels), height=dict.fromkeys(WHEELS, zero), speed=speeds, turning=kin[k["turning"]],
                     artic_rate=kin[k["artic_rate"]], com=kin[k["com_x"] : k["com_z"] + 1].T,
                     jump=kin[k["jump_x"] : k["jump_z"] + 1].T)  # fmt: skip
+        grid["compiled"] = (kin, link, lengths, track)  # what :meth:`signals` reads
         if flags & 1:  # the drive line's lag ran (every c > 0)
             grid["speed_rate"] = kin[k["speed_rate"]]
         if flags & 2:  # the payload released on the stretch
             grid["release_jump"] = begin[12:15].copy()
         return rows
+
+    def signals(self, t: np.ndarray, y: np.ndarray, grid: dict, ends: np.ndarray, poses: bool):
+        """Every signal of SIGNALS (name -> array) and the poses (body -> (n, 7); none unless ``poses``: {}) at the
+        stages ``ends`` of a stretch made by :meth:`rows` (``grid``), the samples at times ``t`` (s) with the
+        outputs ``y`` (a row each): what :meth:`~.model.ReducedLoader._signals` gives there, in one call
+        (:func:`span_signals`)."""
+        kin, link, lengths, track = grid["compiled"]
+        if self._signal_constants is None:
+            self._signal_constants = self._signal_arrays()
+        n = len(ends)
+        sig, bodies = np.empty((len(SIGNAL_NAMES), n)), np.empty((len(BODIES), n if poses else 0, 7))
+        span_signals(np.ascontiguousarray(t, float), np.ascontiguousarray(ends, np.int64), np.ascontiguousarray(y),
+                     kin[_K["artic"]], track, link, lengths, *self._signal_constants, sig, bodies)  # fmt: skip
+        return dict(zip(SIGNAL_NAMES, sig, strict=True)), (dict(zip(BODIES, bodies, strict=True)) if poses else {})
+
+    def _signal_arrays(self) -> tuple:
+        """The constants of :func:`span_signals` (see there)."""
+        m = self.model
+        p, out = m.params, m._out
+        outputs = np.array([out[f"tyre_{w}.{k}"] for k in ("defl", "force") for w in WHEELS], np.int64)
+        seat = np.array([p.tyre_radius[w] - m.compression[w] for w in WHEELS])
+        g = m._hub_geometry
+        geometry = np.array([[*g["fl"]], [*g["fr"]], [*g["pin"], 0.0], [*g["rl"]], [*g["rr"]]], float)
+        r0, rest = m._hub_rest, m.mass_model.rear_frame_com
+        ox, oy, oz = p.rear_frame_origin
+        point = (ox - p.com[0], oy - p.com[1])
+        local = (point[0] + p.com[0] - p.rear_frame_origin[0], point[1] + p.com[1] - p.rear_frame_origin[1], 0.0)
+        at_rest = (float(tilt_height(r0[1], r0[2], rest)), float(tilt_height(r0[1], r0[2], local)))
+        frame = np.array([*rest, at_rest[0], *local, at_rest[1], oz])
+        wheel_z = np.array([p.wheel_z[w] for w in WHEELS])
+        return outputs, np.ascontiguousarray(m.y_eq, float), seat, geometry, np.array(r0, float), frame, wheel_z
+
+
+def tilt_height(roll, pitch, point: tuple[float, float, float]):
+    """Height (m) of a frame ``point`` (x, y, z from the frame's origin) above the origin once the frame is
+    Ry(pitch) Rx(roll) (arrays or numbers; see :func:`span_signals`)."""
+    x, y, z = point
+    return -np.sin(pitch) * x + np.cos(pitch) * (np.sin(roll) * y + np.cos(roll) * z)
+
+
+@njit(cache=True)
+def span_signals(t, ends, y, artic, track, link, lengths, outputs, y_eq, seat, geometry, hub_rest, frame, wheel_z,
+                 sig, bodies) -> None:  # fmt: skip
+    """The extended loader's signals on flat ground at the stages ``ends`` of a stretch (:meth:`Pipeline.signals`):
+    rows of ``sig`` the SIGNALS, of ``bodies`` the BODIES' poses (none if it has no columns), from the sample
+    times ``t`` (s), the outputs ``y`` (a row a sample; ``outputs`` the columns of the tyres' deflections, then of
+    their forces, WHEELS order; ``y_eq`` at equilibrium), the stretch's articulation, path, linkage rows and loaded
+    cylinder lengths, each tyre's seat (radius less static compression, m), the hub geometry of :func:`hub_pose`
+    and its rest pose ``hub_rest``, ``frame``: the rear frame body's centre of mass (m, from its origin) and its
+    tilt at rest (m), the rear frame origin's local point and its tilt at rest, and the origin's height (m), and
+    the wheel centres' heights at qpos0 (m). The formulas are ``ExtendedLoader._state_signals`` and ``_poses``."""
+    n = ends.shape[0]
+    z = np.empty((4, n))
+    turned = np.empty(n)
+    for i in range(n):
+        k = ends[i]
+        turned[i] = artic[k]
+        sig[0, i] = t[i]
+        sig[4, i], sig[5, i], sig[6, i], sig[8, i] = track[2, k], track[0, k], track[1, k], artic[k]
+        sig[9, i], sig[10, i], sig[11, i], sig[12, i] = link[2, k], link[3, k], lengths[0, k], lengths[1, k]
+        sig[13, i], sig[14, i] = link[4, k], link[5, k]
+        for w in range(4):
+            defl = y[i, outputs[w]] - y_eq[outputs[w]] + 0.0 - 0.0  # no terrain, no effective road
+            sig[15 + w, i] = defl
+            sig[19 + w, i] = y[i, outputs[4 + w]]
+            z[w, i] = seat[w] + (0.0 - defl)
+    pose = np.empty((4, n))
+    hub_pose(turned, z, geometry, pose)
+    rx, ry, rz, rest_tilt = frame[0], frame[1], frame[2], frame[3]
+    lx, ly, lz, local_tilt, oz = frame[4], frame[5], frame[6], frame[7], frame[8]
+    for i in range(n):
+        z0, roll, pitch = pose[0, i], pose[1, i], pose[2, i]
+        sp, cp, sr, cr = math.sin(pitch), math.cos(pitch), math.sin(roll), math.cos(roll)
+        sig[1, i] = z0 + (-sp * rx + cp * (sr * ry + cr * rz)) - hub_rest[0] - rest_tilt
+        sig[2, i], sig[3, i], sig[7, i] = roll - hub_rest[1], pitch - hub_rest[2], pose[3, i] - hub_rest[3]
+        if bodies.shape[1] == 0:
+            continue
+        k = ends[i]
+        yaw = track[2, k]
+        rise = z0 + (-sp * lx + cp * (sr * ly + cr * lz)) - hub_rest[0] - local_tilt
+        cy, sy = math.cos(0.5 * yaw), math.sin(0.5 * yaw)
+        cph, sph = math.cos(0.5 * pitch), math.sin(0.5 * pitch)
+        crh, srh = math.cos(0.5 * roll), math.sin(0.5 * roll)
+        b = bodies[0, i]
+        b[0], b[1], b[2] = track[0, k], track[1, k], oz + rise
+        b[3] = crh * cph * cy + srh * sph * sy
+        b[4] = srh * cph * cy - crh * sph * sy
+        b[5] = crh * sph * cy + srh * cph * sy
+        b[6] = crh * cph * sy - srh * sph * cy
+        for w in range(4):
+            b = bodies[1 + w, i]
+            heading = yaw + (artic[k] if w < 2 else 0.0)
+            b[0], b[1], b[2] = track[3 + 2 * w, k], track[4 + 2 * w, k], wheel_z[w] + 0.0 - sig[15 + w, i]
+            b[3], b[4], b[5], b[6] = math.cos(0.5 * heading), 0.0, 0.0, math.sin(0.5 * heading)
 
 
 @njit(cache=True, error_model="numpy")
@@ -405,3 +504,33 @@ def stretch(steer, speed_lever, lift_lever, tilt_lever, unload, h, step, c, geom
         for j in range(columns.shape[0]):
             rows[i, columns[j]] = out[j]
     return flags
+
+
+@njit(cache=True)
+def hub_pose(artic, z, geometry, out) -> None:  # pragma: no cover - compiled
+    """Per sample, :meth:`.extended.ExtendedLoader._hub_pose`: rows of ``z`` the wheel centres' heights (m;
+    WHEELS order), rows of ``geometry`` fl, fr, the pin, rl, rr (x, y, z from the rear frame's origin at qpos0,
+    m); rows of ``out`` the pivot's height (m), roll, pitch and axle roll (rad). Three fixed-point passes."""
+    px, py = geometry[2, 0], geometry[2, 1]
+    half = 0.5 * (geometry[3, 1] - geometry[4, 1])
+    rear_x, rear_z = 0.5 * (geometry[3, 0] + geometry[4, 0]), 0.5 * (geometry[3, 2] + geometry[4, 2])
+    hl, hr = geometry[0, 2], geometry[1, 2]
+    for i in range(artic.shape[0]):
+        c, s = math.cos(artic[i]), math.sin(artic[i])
+        dxl, dyl = geometry[0, 0] - px, geometry[0, 1] - py
+        dxr, dyr = geometry[1, 0] - px, geometry[1, 1] - py
+        xl, yl = px + c * dxl - s * dyl, py + s * dxl + c * dyl
+        xr, yr = px + c * dxr - s * dyr, py + s * dxr + c * dyr
+        zl, zr, zrl, zrr = z[0, i], z[1, i], z[2, i], z[3, i]
+        roll, pitch, axle, z0 = 0.0, 0.0, 0.0, 0.0
+        det = -xl * yr + xr * yl
+        for _ in range(3):
+            cp = math.cos(pitch)
+            z0 = 0.5 * (zrl + zrr) + math.sin(pitch) * rear_x - cp * math.cos(roll + axle) * rear_z
+            # z_w - z0 - cos(pitch) cos(roll) z_w0 = -x_w sin(pitch) + y_w cos(pitch) sin(roll), w = fl, fr
+            bl = zl - z0 - cp * math.cos(roll) * hl
+            br = zr - z0 - cp * math.cos(roll) * hr
+            pitch = math.asin(min(max((bl * yr - br * yl) / det, -1.0), 1.0))
+            roll = math.asin(min(max((-xl * br + xr * bl) / det / math.cos(pitch), -1.0), 1.0))
+            axle = math.asin(min(max((zrl - zrr) / (2.0 * half * math.cos(pitch)), -1.0), 1.0)) - roll
+        out[0, i], out[1, i], out[2, i], out[3, i] = z0, roll, pitch, axle

@@ -71,7 +71,7 @@ class ReducedLoaderStepper:
         self._block = 1  # periods of the stretch
         self._changed = True  # a lever changed since the stretch was made
         self._span: tuple | None = None  # the stretch's run: its first period, states, outputs, error (or None)
-        self._read_span: list | None = None  # the signals of every period of the span, once asked for
+        self._read_span: np.ndarray | None = None  # the signals of every period of the span, once asked for
         self._read_poses: dict | None = None  # ... and its poses
         self._now: tuple[dict, dict | None] | None = None
 
@@ -191,12 +191,12 @@ class ReducedLoaderStepper:
             i = self._k - first_k  # the present period's end in the run
             if i == 0:  # the run ended in its first period: the present is its start
                 at = 2 * self.steps * self._k - self._first  # ... in the stretch
-                sig, pose = self.loader._signals(np.array([self.time]), xs[:1], ys[:1], self._grid,
-                                                 lambda a: a[at : at + 1], poses)  # fmt: skip
+                sig, pose = self.loader._signals_at(np.array([self.time]), xs[:1], ys[:1], self._grid,
+                                                    np.array([at]), poses)  # fmt: skip
                 self._now = ({k: float(v[0]) for k, v in sig.items()},
                              {k: v[0] for k, v in pose.items()} if poses else None)  # fmt: skip
             else:
-                now = dict(zip(SIGNAL_NAMES, self._span_signals()[i - 1], strict=True))
+                now = dict(zip(SIGNAL_NAMES, self._span_signals()[i - 1].tolist(), strict=True))
                 now["t"] = self.time
                 self._now = (now, {k: v[i - 1] for k, v in self._span_poses().items()} if poses else None)
         return self._now
@@ -208,15 +208,14 @@ class ReducedLoaderStepper:
         start = 2 * self.steps * (first_k + 1) - self._first  # the first period's end in the stretch
         return n, np.arange(n) * (2 * self.steps) + start
 
-    def _span_signals(self) -> list[tuple[float, ...]]:
+    def _span_signals(self) -> np.ndarray:
         """Every signal of SIGNALS (in its order; ``t`` left to the caller) at the ends of the span's periods, a
-        tuple a period, the first period's end first: the batch path's formulas on all of them at once."""
+        row a period, the first period's end first: the batch path's formulas on all of them at once."""
         if self._read_span is None:
             _, xs, ys, _ = self._span
             n, ends = self._span_ends()
-            sig, ground, height, shift = self.loader._grid_signals(np.zeros(n), self._grid, lambda a: a[ends])
-            self.loader._state_signals(sig, xs[1 : n + 1], ys[1 : n + 1], ground, height, shift, sig)
-            self._read_span = list(zip(*(sig[name].tolist() for name in SIGNAL_NAMES), strict=True))
+            sig, _ = self.loader._signals_at(np.zeros(n), xs[1 : n + 1], ys[1 : n + 1], self._grid, ends, False)
+            self._read_span = np.array([sig[name] for name in SIGNAL_NAMES]).T
         return self._read_span
 
     def _span_poses(self) -> dict[str, np.ndarray]:
@@ -224,8 +223,8 @@ class ReducedLoaderStepper:
         if self._read_poses is None:
             _, xs, ys, _ = self._span
             n, ends = self._span_ends()
-            _, self._read_poses = self.loader._signals(np.zeros(n), xs[1 : n + 1], ys[1 : n + 1], self._grid,
-                                                       lambda a: a[ends])  # fmt: skip
+            _, self._read_poses = self.loader._signals_at(np.zeros(n), xs[1 : n + 1], ys[1 : n + 1], self._grid,
+                                                          ends)  # fmt: skip
         return self._read_poses
 
     def _rest(self) -> tuple[dict, dict]:
