@@ -17,7 +17,7 @@ prepare a stretch well inside a 1 kHz period (issue 15) and a whole run's inputs
 from __future__ import annotations
 
 import math
-from typing import NamedTuple
+from enum import IntEnum
 
 import numpy as np
 from numba import njit
@@ -57,63 +57,72 @@ BODIES = ("rear_frame", *(f"wheel_{w}" for w in WHEELS))  # the poses' bodies, :
 _LINK = len(POSE) + len(RATES)
 
 
-class Constants(NamedTuple):
-    """The kernel's numbers (see :class:`Pipeline`): per-stage gains of the drives' lags (-1: none), the steering
-    lag (s), the strokes (m), the cylinders' qpos0 lengths (m) and stiffness (N/m), the loaded lengths' stops (m),
-    payload and implement mass (kg), gravity (m/s^2), the travel ratio, lr and lf (m), half track (m), the drive
-    lines' damping and the spin damping and inertia at the contacts (front and rear, N s/m, kg), the total spin
-    inertia (kg), the home mass (kg) and inertias jx, jy, jz (kg m^2), the axle's inertia (kg m^2), the hinge (x, y
-    from the home centre of mass, m), the front frame's origin (m), the home centre of mass's height (m), the
-    front tyre's radius (m), the rear frame's origin (m, world) and the rear axle's centre from the home centre
-    of mass (m)."""
+class C(IntEnum):
+    """Where the kernel's numbers sit in its constants array (:meth:`Pipeline.constants`): the per-stage gains
+    of the drives' lags (-1: none), the steering lag (s), the strokes (m), the cylinders' qpos0 lengths (m) and
+    stiffness (N/m), the loaded lengths' stops (m), payload and implement mass (kg), gravity (m/s^2), the travel
+    ratio, lr and lf (m), half track (m), the drive lines' damping and the spin damping and inertia at the
+    contacts (front and rear, N s/m, kg), the total spin inertia (kg), the home mass (kg) and inertias jx, jy, jz
+    (kg m^2), the axle's inertia (kg m^2), the hinge (x, y from the home centre of mass, m), the front frame's
+    origin (m), the home centre of mass's height (m), the front tyre's radius (m), the rear frame's origin (m,
+    world), the rear axle's centre from the home centre of mass (m) and the operator law's numbers
+    (:class:`~bondbench.mjcf.loader.operator.Operator`)."""
 
-    steer_gain: float
-    lift_gain: float
-    tilt_gain: float
-    steer_lag: float
-    lift_low: float
-    lift_high: float
-    tilt_low: float
-    tilt_high: float
-    lift_length0: float
-    tilt_length0: float
-    lift_stiffness: float
-    tilt_stiffness: float
-    lift_stop_low: float
-    lift_stop_high: float
-    tilt_stop_low: float
-    tilt_stop_high: float
-    payload_mass: float
-    implement_mass: float
-    gravity: float
-    travel_ratio: float
-    lr: float
-    lf: float
-    half_track: float
-    drive_front: float
-    drive_rear: float
-    spin_damping_front: float
-    spin_damping_rear: float
-    spin_mass_front: float
-    spin_mass_rear: float
-    spin_mass: float
-    home_mass: float
-    home_jx: float
-    home_jy: float
-    home_jz: float
-    axle_inertia: float
-    pin_x: float
-    pin_y: float
-    front_x: float
-    front_y: float
-    front_z: float
-    com_height: float
-    front_radius: float
-    origin_x: float
-    origin_y: float
-    origin_z: float
-    axle_x: float
-    axle_y: float
+    steer_gain = 0
+    lift_gain = 1
+    tilt_gain = 2
+    steer_lag = 3
+    lift_low = 4
+    lift_high = 5
+    tilt_low = 6
+    tilt_high = 7
+    lift_length0 = 8
+    tilt_length0 = 9
+    lift_stiffness = 10
+    tilt_stiffness = 11
+    lift_stop_low = 12
+    lift_stop_high = 13
+    tilt_stop_low = 14
+    tilt_stop_high = 15
+    payload_mass = 16
+    implement_mass = 17
+    gravity = 18
+    travel_ratio = 19
+    lr = 20
+    lf = 21
+    half_track = 22
+    drive_front = 23
+    drive_rear = 24
+    spin_damping_front = 25
+    spin_damping_rear = 26
+    spin_mass_front = 27
+    spin_mass_rear = 28
+    spin_mass = 29
+    home_mass = 30
+    home_jx = 31
+    home_jy = 32
+    home_jz = 33
+    axle_inertia = 34
+    pin_x = 35
+    pin_y = 36
+    front_x = 37
+    front_y = 38
+    front_z = 39
+    com_height = 40
+    front_radius = 41
+    origin_x = 42
+    origin_y = 43
+    origin_z = 44
+    axle_x = 45
+    axle_y = 46
+    op_steer_gain = 47
+    artic_limit = 48
+    steer_rate = 49
+    lift_speed = 50
+    tilt_speed = 51
+    k_load = 52
+    op_payload_mass = 53
+    rated_mass = 54
 
 
 class Pipeline:
@@ -136,7 +145,7 @@ class Pipeline:
         self.group_masses = np.array([mm.rear.mass, mm.front.mass], float)
         self.inertias = m._inertias
         self._h = math.nan
-        self._constants: Constants | None = None
+        self._constants = np.empty(len(C))
         self._signal_constants: tuple | None = None
         base = dict(
             steer_lag=drives.steer_lag,
@@ -152,19 +161,24 @@ class Pipeline:
             spin_mass=sum(j for j, _ in mm.spin.values()), home_mass=home["mass"], home_jx=home["jx"],
             home_jy=home["jy"], home_jz=home["jz"], axle_inertia=p.axle.inertia, pin_x=mm.pin[0], pin_y=mm.pin[1],
             front_x=p.front_origin[0], front_y=p.front_origin[1], front_z=p.front_origin[2], com_height=p.com[2],
-            front_radius=p.tyre_radius["fl"], origin_x=p.rear_frame_origin[0], origin_y=p.rear_frame_origin[1],
+            front_radius=p.tyre_radius["fl"],
+            op_steer_gain=op.steer_gain, artic_limit=op.artic_limit, steer_rate=op.steer_rate,
+            lift_speed=op.lift_speed, tilt_speed=op.tilt_speed, k_load=op.k_load, op_payload_mass=op.payload_mass,
+            rated_mass=op.payload_rated_mass, origin_x=p.rear_frame_origin[0], origin_y=p.rear_frame_origin[1],
             origin_z=p.rear_frame_origin[2],
             axle_x=float(np.array(p.rear_frame_origin[:2])[0] - np.array(p.com[:2])[0]),
             axle_y=float(np.array(p.rear_frame_origin[:2])[1] - np.array(p.com[:2])[1]),
         )  # fmt: skip
         self._base = {k: float(v) for k, v in base.items()}
 
-    def constants(self, h: float) -> Constants:
-        """The constants for a stage step ``h`` (s), kept while it stays."""
+    def constants(self, h: float) -> np.ndarray:
+        """The kernel's constants (indexed by :class:`C`) for a stage step ``h`` (s), kept while it stays."""
         if h != self._h:
             d = self.model.params.drives
-            self._constants = Constants(steer_gain=_gain(h, d.steer_lag), lift_gain=_gain(h, d.lift_lag),
-                                        tilt_gain=_gain(h, d.tilt_lag), **self._base)  # fmt: skip
+            gains = {"steer_gain": _gain(h, d.steer_lag), "lift_gain": _gain(h, d.lift_lag),
+                     "tilt_gain": _gain(h, d.tilt_lag)}  # fmt: skip
+            values = {**self._base, **gains}
+            self._constants = np.array([values[k.name] for k in C], float)
             self._h = h
         return self._constants
 
@@ -172,7 +186,7 @@ class Pipeline:
         """The graph's input rows (a stage a row, the system's input order) on the stretch of operator inputs ``u``
         (INPUTS arrays, step ``h`` s), from ``grid["start"]`` (see :meth:`~.model.ReducedLoader._stage_inputs`);
         ``grid`` gets what the numpy pipeline keeps in it (the signals' and the next stretch's)."""
-        m, op = self.model, self.model.params.operator
+        m = self.model
         start = grid.get("start") or {}
         begin = np.full(len(START), math.nan)
         kin0 = start.get("kinematics")
@@ -190,14 +204,11 @@ class Pipeline:
         levers = ("steer", "speed", "lift_lever", "tilt_lever", "unload")
         steer, speed, lift, tilt, unload = (np.ascontiguousarray(u[k], float) for k in levers)
         n = len(steer)
-        step = _Step(gain=op.steer_gain, limit=op.artic_limit, max_step=op.steer_rate * h, start=float(begin[0]),
-                     lift_speed=op.lift_speed, tilt_speed=op.tilt_speed, k_load=op.k_load,
-                     payload_mass=op.payload_mass, rated_mass=op.payload_rated_mass)  # fmt: skip
         rows = np.empty((n, self.width))
         kin, link, lengths, track = np.empty((len(KIN), n)), np.empty((_LINK, n)), np.empty((2, n)), np.empty((11, n))
         held = np.empty(n, np.bool_)
         props = np.empty((24, n))
-        flags = stretch(steer, speed, lift, tilt, unload, h, step, self.constants(h), self.geometry, self.anchors,
+        flags = stretch(steer, speed, lift, tilt, unload, h, self.constants(h), self.geometry, self.anchors,
                         self.fixed, self.group_masses, self.inertias, begin, self.columns, rows, kin, link, lengths,
                         track, held, props)  # fmt: skip
         k = _K
@@ -314,11 +325,11 @@ def span_signals(t, ends, y, artic, track, link, lengths, outputs, y_eq, seat, g
 
 
 @njit(cache=True, error_model="numpy")
-def stretch(steer, speed_lever, lift_lever, tilt_lever, unload, h, step, c, geometry, anchors, fixed, group_masses,
+def stretch(steer, speed_lever, lift_lever, tilt_lever, unload, h, c, geometry, anchors, fixed, group_masses,
             inertias, begin, columns, rows, kin, link, lengths, track, held, props) -> int:  # fmt: skip
     """One stretch of the pipeline (see the module's docstring): the levers' arrays (steer rad, speed m/s, lift and
-    tilt -1..1, unload) on stages every ``h`` s, the operator law's :class:`~bondbench.mjcf.loader.operator._Step`
-    ``step``, the :class:`Constants` ``c``, the linkage's GEOMETRY record array, the wheel anchors (WHEELS order, x,
+    tilt -1..1, unload) on stages every ``h`` s, the constants ``c`` (indexed by :class:`C`), the linkage's
+    GEOMETRY record array, the wheel anchors (WHEELS order, x,
     y from the home centre of mass, m), the rear and front groups' centres (m) and masses (kg), the parts' own
     inertias, the START values ``begin`` (its release jump filled in when found). Fills ``rows`` (the graph's
     inputs, OUTPUTS in their ``columns``), ``kin`` (rows KIN), the linkage rows ``link`` (POSE, RATES), the loaded
@@ -330,44 +341,47 @@ def stretch(steer, speed_lever, lift_lever, tilt_lever, unload, h, step, c, geom
     artic, request = kin[0], kin[1]
     lift, tilt = kin[4], kin[5]
     # the operator law and the drives (operator.kinematics)
+    step = _Step(c[C.op_steer_gain], c[C.artic_limit], c[C.steer_rate] * h, begin[0], c[C.lift_speed],
+                 c[C.tilt_speed], c[C.k_load], c[C.op_payload_mass], c[C.rated_mass])  # fmt: skip
     _operate(steer, lift_lever, tilt_lever, unload, step, artic, lift, tilt, held)
     request[:] = artic
-    _follow(artic, c.steer_gain, begin[1])
-    _stroke(lift, h, c.lift_low, c.lift_high, begin[2])
-    _stroke(tilt, h, c.tilt_low, c.tilt_high, begin[4])
+    _follow(artic, c[C.steer_gain], begin[1])
+    _stroke(lift, h, c[C.lift_low], c[C.lift_high], begin[2])
+    _stroke(tilt, h, c[C.tilt_low], c[C.tilt_high], begin[4])
     kin[2, :] = lift
     kin[3, :] = tilt
-    _follow(lift, c.lift_gain, begin[3])
-    _follow(tilt, c.tilt_gain, begin[5])
+    _follow(lift, c[C.lift_gain], begin[3])
+    _follow(tilt, c[C.tilt_gain], begin[5])
     lift_length, tilt_length = kin[6], kin[7]
     payload = np.empty(n)
     m_p = np.empty(n)
     for i in range(n):
-        lift_length[i] = c.lift_length0 + lift[i]
-        tilt_length[i] = c.tilt_length0 + tilt[i]
-        m_p[i] = c.payload_mass * (1.0 if held[i] else 0.0)
-        payload[i] = m_p[i] * c.gravity
+        lift_length[i] = c[C.lift_length0] + lift[i]
+        tilt_length[i] = c[C.tilt_length0] + tilt[i]
+        m_p[i] = c[C.payload_mass] * (1.0 if held[i] else 0.0)
+        payload[i] = m_p[i] * c[C.gravity]
     # the loaded linkage (model._linkage) and the path's articulation rate (model._turning)
-    _loaded(geometry, lift_length, tilt_length, payload, c.gravity, c.lift_stiffness, c.tilt_stiffness,
-            c.lift_stop_low, c.lift_stop_high, c.tilt_stop_low, c.tilt_stop_high, link, lengths)  # fmt: skip
+    stops = c[C.lift_stop_low], c[C.lift_stop_high], c[C.tilt_stop_low], c[C.tilt_stop_high]
+    _loaded(geometry, lift_length, tilt_length, payload, c[C.gravity], c[C.lift_stiffness], c[C.tilt_stiffness],
+            *stops, link, lengths)  # fmt: skip
     turning = kin[8]
     backward(artic, h, turning, begin[7], begin[6])
     # the drive line's lag on the path (extended._travel_speed, flat ground)
     artic_rate, speed, speed_rate = kin[9], kin[10], kin[11]
-    lagged = c.steer_lag > 0.0
+    lagged = c[C.steer_lag] > 0.0
     commanded, ratio, ratio_cmd, slow, damping = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
-    cr, cf, br, bf = c.drive_rear, c.drive_front, c.spin_damping_rear, c.spin_damping_front
+    cr, cf, br, bf = c[C.drive_rear], c[C.drive_front], c[C.spin_damping_rear], c[C.spin_damping_front]
     positive = True
     cos, sin = np.empty(n), np.empty(n)  # of the articulation
     for i in range(n):
-        artic_rate[i] = (request[i] - artic[i]) / c.steer_lag if lagged else turning[i]
+        artic_rate[i] = (request[i] - artic[i]) / c[C.steer_lag] if lagged else turning[i]
         cos[i], sin[i] = math.cos(artic[i]), math.sin(artic[i])
         ca, sa = cos[i], sin[i]
-        ratio[i] = (c.lr + c.lf * ca) / (c.lf + c.lr * ca)
+        ratio[i] = (c[C.lr] + c[C.lf] * ca) / (c[C.lf] + c[C.lr] * ca)
         cq = math.cos(request[i])
-        ratio_cmd[i] = (c.lr + c.lf * cq) / (c.lf + c.lr * cq)
-        slow[i] = c.lr * c.lf * sa * artic_rate[i] / (c.lr * ca + c.lf)
-        commanded[i] = c.travel_ratio * speed_lever[i]
+        ratio_cmd[i] = (c[C.lr] + c[C.lf] * cq) / (c[C.lf] + c[C.lr] * cq)
+        slow[i] = c[C.lr] * c[C.lf] * sa * artic_rate[i] / (c[C.lr] * ca + c[C.lf])
+        commanded[i] = c[C.travel_ratio] * speed_lever[i]
         damping[i] = cr + br + (cf + bf) * (ratio[i] * ratio[i])
         positive = positive and damping[i] > 0.0
     if positive:
@@ -376,7 +390,7 @@ def stretch(steer, speed_lever, lift_lever, tilt_lever, unload, h, step, c, geom
         for i in range(n):
             v = commanded[i]
             target[i] = (cr * v + ratio[i] * (cf * v * ratio_cmd[i] + (cf + bf) * slow[i])) / damping[i]
-            tau[i] = (c.home_mass - c.payload_mass * (0.0 if held[i] else 1.0) + c.spin_mass) / damping[i]
+            tau[i] = (c[C.home_mass] - c[C.payload_mass] * (0.0 if held[i] else 1.0) + c[C.spin_mass]) / damping[i]
         speed[:] = lag(target, tau, h, begin[11])
         for i in range(n):
             speed_rate[i] = (target[i] - speed[i]) / tau[i]
@@ -386,11 +400,11 @@ def stretch(steer, speed_lever, lift_lever, tilt_lever, unload, h, step, c, geom
         along = np.empty(n)
         backward(speed, h, along)
     axle_front, axle_rear = np.empty(n), speed
-    share_r, share_f = cr / (cr + c.spin_damping_rear), cf / (cf + c.spin_damping_front)
+    share_r, share_f = cr / (cr + c[C.spin_damping_rear]), cf / (cf + c[C.spin_damping_front])
     for i in range(n):
         axle_front[i] = speed[i] * ratio[i] - slow[i]
     # the path (steering.path)
-    _integrate(speed, artic, turning, h, c.lr, c.lf, c.half_track, begin[8], begin[9], begin[10], track)
+    _integrate(speed, artic, turning, h, c[C.lr], c[C.lf], c[C.half_track], begin[8], begin[9], begin[10], track)
     # the mass properties (extended._mass_properties), the payload's release jump taken out of the smooth path
     points = np.empty((4, 3, n))
     masses = np.empty((4, n))
@@ -398,11 +412,19 @@ def stretch(steer, speed_lever, lift_lever, tilt_lever, unload, h, step, c, geom
         for j in range(2):
             points[j, 0, i], points[j, 1, i], points[j, 2, i] = fixed[j, 0], fixed[j, 1], fixed[j, 2]
             masses[j, i] = group_masses[j]
-        points[2, 0, i], points[2, 1, i], points[2, 2, i] = c.front_x + link[6, i], c.front_y, c.front_z + link[7, i]
-        points[3, 0, i], points[3, 1, i], points[3, 2, i] = c.front_x + link[4, i], c.front_y, c.front_z + link[5, i]
-        masses[2, i], masses[3, i] = c.implement_mass, m_p[i]
+        points[2, 0, i], points[2, 1, i], points[2, 2, i] = (
+            c[C.front_x] + link[6, i],
+            c[C.front_y],
+            c[C.front_z] + link[7, i],
+        )
+        points[3, 0, i], points[3, 1, i], points[3, 2, i] = (
+            c[C.front_x] + link[4, i],
+            c[C.front_y],
+            c[C.front_z] + link[5, i],
+        )
+        masses[2, i], masses[3, i] = c[C.implement_mass], m_p[i]
     turns = np.array([0, 1, 1, 1], np.int64)
-    mass_properties(artic, points, turns, masses, inertias, c.pin_x, c.pin_y, c.axle_inertia, props)
+    mass_properties(artic, points, turns, masses, inertias, c[C.pin_x], c[C.pin_y], c[C.axle_inertia], props)
     released = -1
     for i in range(n):
         if not held[i]:
@@ -415,10 +437,10 @@ def stretch(steer, speed_lever, lift_lever, tilt_lever, unload, h, step, c, geom
             k = released
             one_points = np.ascontiguousarray(points[:, :, k : k + 1])
             one_masses = np.ascontiguousarray(masses[:, k : k + 1])
-            one_masses[3, 0] = c.payload_mass * 1.0
+            one_masses[3, 0] = c[C.payload_mass] * 1.0
             one = np.empty((24, 1))
-            mass_properties(artic[k : k + 1].copy(), one_points, turns, one_masses, inertias, c.pin_x, c.pin_y,
-                            c.axle_inertia, one)  # fmt: skip
+            mass_properties(artic[k : k + 1].copy(), one_points, turns, one_masses, inertias, c[C.pin_x], c[C.pin_y],
+                            c[C.axle_inertia], one)  # fmt: skip
             begin[12], begin[13], begin[14] = one[1, 0] - props[1, k], one[2, 0] - props[2, k], one[3, 0] - props[3, k]
         jx, jy, jz = begin[12], begin[13], begin[14]
     for i in range(n):
@@ -434,21 +456,24 @@ def stretch(steer, speed_lever, lift_lever, tilt_lever, unload, h, step, c, geom
     if lagged:
         before = begin[0]
         for i in range(n):
-            artic_accel[i] = ((request[i] - before) / h - artic_rate[i]) / c.steer_lag
+            artic_accel[i] = ((request[i] - before) / h - artic_rate[i]) / c[C.steer_lag]
             before = request[i]
     else:
         backward(artic_rate, h, artic_accel)
     turn, turn_rate = np.empty(n), np.empty(n)
     for i in range(n):
         sa, ca = sin[i], cos[i]
-        across = c.lr * ca + c.lf
-        turn[i] = (speed[i] * sa - c.lf * artic_rate[i]) / across
+        across = c[C.lr] * ca + c[C.lf]
+        turn[i] = (speed[i] * sa - c[C.lf] * artic_rate[i]) / across
         turn_rate[i] = (
-            along[i] * sa + speed[i] * ca * artic_rate[i] - c.lf * artic_accel[i] + turn[i] * c.lr * sa * artic_rate[i]
+            along[i] * sa
+            + speed[i] * ca * artic_rate[i]
+            - c[C.lf] * artic_accel[i]
+            + turn[i] * c[C.lr] * sa * artic_rate[i]
         ) / across
     planar = np.empty((5, n))
-    planar_loads(props, turns, masses, artic_rate, turn, turn_rate, artic_accel, speed, along, c.axle_x, c.axle_y,
-                 c.pin_x, c.pin_y, planar)  # fmt: skip
+    planar_loads(props, turns, masses, artic_rate, turn, turn_rate, artic_accel, speed, along, c[C.axle_x], c[C.axle_y],
+                 c[C.pin_x], c[C.pin_y], planar)  # fmt: skip
     # the treads' force (spinning the wheels up) and the implement's and payload's accelerations in the frame
     accel_front, accel_rear = np.empty(n), np.empty(n)
     backward(axle_front, h, accel_front)
@@ -467,9 +492,13 @@ def stretch(steer, speed_lever, lift_lever, tilt_lever, unload, h, step, c, geom
         ct, st = math.cos(theta), math.sin(theta)
         i1 = ct * ct * pj_x + 2.0 * st * ct * pj_jxy + st * st * pj_y
         i2 = st * st * pj_x - 2.0 * st * ct * pj_jxy + ct * ct * pj_y
-        k1, k2 = math.sqrt(c.home_jx / i1), math.sqrt(c.home_jy / i2)
+        k1, k2 = math.sqrt(c[C.home_jx] / i1), math.sqrt(c[C.home_jy] / i2)
         ca, sa = cos[i], sin[i]
-        out[0], out[1], out[2] = math.sqrt(c.home_mass / mass), math.sqrt(c.home_jz / props[6, i]), mass * c.gravity
+        out[0], out[1], out[2] = (
+            math.sqrt(c[C.home_mass] / mass),
+            math.sqrt(c[C.home_jz] / props[6, i]),
+            mass * c[C.gravity],
+        )
         out[3], out[4], out[5], out[6] = ct * k1, -st * k2, st * k1, ct * k2
         v = commanded[i]
         out[7], out[8] = axle_front[i] - v * ratio_cmd[i] * share_f, axle_front[i]
@@ -477,21 +506,21 @@ def stretch(steer, speed_lever, lift_lever, tilt_lever, unload, h, step, c, geom
         for w in range(4):
             ax, ay = anchors[w, 0], anchors[w, 1]
             if w < 2:  # a front wheel: turned about the hinge
-                ax, ay = (c.pin_x + ca * (ax - c.pin_x) - sa * (ay - c.pin_y),
-                          c.pin_y + sa * (ax - c.pin_x) + ca * (ay - c.pin_y))  # fmt: skip
+                ax, ay = (c[C.pin_x] + ca * (ax - c[C.pin_x]) - sa * (ay - c[C.pin_y]),
+                          c[C.pin_y] + sa * (ax - c[C.pin_x]) + ca * (ay - c[C.pin_y]))  # fmt: skip
             out[11 + 3 * w], out[12 + 3 * w], out[13 + 3 * w] = ax - cx, ay - cy, 0.0 + drift[i]
-        height = c.com_height + cz
+        height = c[C.com_height] + cz
         gx, gy = 0.5 * (out[11] + out[14]), 0.5 * (out[12] + out[15])
         rx, ry = 0.5 * (out[17] + out[20]), 0.5 * (out[18] + out[21])
-        out[23], out[24] = height - c.front_radius, height - c.origin_z
+        out[23], out[24] = height - c[C.front_radius], height - c[C.origin_z]
         out[25], out[26], out[27], out[28], out[29] = -sa, ca, ca * height, sa * height, sa * gy + ca * gx
-        out[30], out[31] = height - c.origin_z, rx
+        out[30], out[31] = height - c[C.origin_z], rx
         out[32], out[33], out[34], out[35], out[36] = ca, sa, sa * height, -ca * height, sa * gx - ca * gy
         out[37], out[38] = -height, -ry
         surge, sway, roll, pitch, yaw = planar[0, i], planar[1, i], planar[2, i], planar[3, i], planar[4, i]
-        out[41] = 0.0 - c.spin_mass_front * accel_front[i]
-        out[42] = 0.0 - c.spin_mass_rear * accel_rear[i]
-        for r, row, mk in ((10, 16, c.implement_mass), (8, 20, m_p[i])):  # the implement, then the payload
+        out[41] = 0.0 - c[C.spin_mass_front] * accel_front[i]
+        out[42] = 0.0 - c[C.spin_mass_rear] * accel_rear[i]
+        for r, row, mk in ((10, 16, c[C.implement_mass]), (8, 20, m_p[i])):  # the implement, then the payload
             ax = link[r, i] * a_lift[i] + link[r + 4, i] * a_tilt[i]
             az = link[r + 1, i] * a_lift[i] + link[r + 5, i] * a_tilt[i]
             dx, dy, dz = props[row, i] - cx, props[row + 1, i] - cy, props[row + 2, i] - cz
