@@ -173,3 +173,26 @@ def test_bumps_take_the_numpy_path():
     u, h = _levers("loader_bump_rear_left", 0.5)
     model._stage_rows(u, h, grid)
     assert "compiled" not in grid and "cmd" in grid
+
+
+@pytest.mark.parametrize("variant", ["extended", "paper"])
+def test_prepare_ahead_changes_nothing(variant):
+    """A real-time loop's prepare (the next stretch made a tick ahead, run in the next tick) gives the very samples
+    of stepping alone, through held levers, lever ramps and the release (the work cycle's first 12 s)."""
+    s = builtin()["loader_work_cycle"]
+    model = runs.reduced_loader(None, (), variant)
+    period = 0.02
+    n = int(round(12.0 / period))
+    levers = runs.inputs(s)(np.arange(n + 1) * period)
+    plain, ahead = ReducedLoaderStepper(model, period), ReducedLoaderStepper(model, period)
+    made = 0
+    for k in range(n):
+        action = {name: float(levers[name][k]) for name in INPUTS}
+        plain.step(action)
+        ahead.step(action)
+        ahead.prepare({name: float(levers[name][k + 1]) for name in INPUTS})
+        made += ahead._ahead is not None
+        assert plain.signals() == ahead.signals(), k
+        if k % 25 == 0:
+            assert all(np.array_equal(v, ahead.poses()[b]) for b, v in plain.poses().items()), k
+    assert made > 10  # stretches were made ahead (the levers stay for long stretches of the cycle)

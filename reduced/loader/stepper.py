@@ -17,8 +17,11 @@ stage), so a stretch gives what the batch run (:meth:`~.model.ReducedLoader.simu
 A stretch starts BACK stages before its first period (the recursions of the operator, drives, path, speed lag and
 road search continue from the last stretch's values there, :class:`.operator.Start`, and the rates' differences
 have the stages they reach back to) and ends at its last period's end. A lever change starts a stretch of one
-period; while the levers stay, each new stretch covers twice as many (the pipeline's cost is mostly per call),
-and the values are the same as one stretch a period would give. tests/test_loader_step.py checks the batch
+period; while the levers stay, each new stretch covers twice as many, up to MAX_BLOCK (on flat ground the
+extended variant's pipeline and signals are one compiled call each, :mod:`.pipeline`, so a stretch costs little
+more than its arithmetic), and the values are the same as one stretch a period would give. A real-time loop's
+:meth:`~ReducedLoaderStepper.prepare` makes the next stretch one tick ahead and runs it in the next, so no tick
+carries both. tests/test_loader_step.py checks the batch
 run's samples to 1e-9 with lever ramps and a payload release.
 """
 
@@ -35,7 +38,7 @@ from .model import ReducedLoader
 from .operator import Start
 
 SIGNAL_NAMES = names_of(SIGNALS)
-MAX_BLOCK = 64  # periods a stretch covers at most while the levers stay
+MAX_BLOCK = 16  # periods a stretch covers at most while the levers stay (its cost is in one tick's slack)
 BACK = 4  # stages of the last stretch the next one starts from (a rate's difference reaches two back, its rate's four)
 
 
@@ -70,6 +73,7 @@ class ReducedLoaderStepper:
         self._covered = 0  # global stage index of the last period end the stretch covers
         self._block = 1  # periods of the stretch
         self._changed = True  # a lever changed since the stretch was made
+        self._ahead: tuple | None = None  # the next stretch, made ahead by prepare (see :meth:`_stretch`)
         self._span: tuple | None = None  # the stretch's run: its first period, states, outputs, error (or None)
         self._read_span: np.ndarray | None = None  # the signals of every period of the span, once asked for
         self._read_poses: dict | None = None  # ... and its poses
@@ -92,8 +96,13 @@ class ReducedLoaderStepper:
         the end of the last one) without advancing: that step then only reads it (a real-time loop calls this in
         a tick's slack). The result is the same as without it."""
         self._set(action)
-        if self._stale(2 * self.steps * self._k):
-            self._run(2 * self.steps * self._k)
+        begin = 2 * self.steps * self._k
+        if self._stale(begin):
+            self._run(begin)
+        elif self._ahead is None and begin + 4 * self.steps > self._covered:
+            # the next period is the span's last: the stretch after it now, its run in the next call (the work
+            # of a new span spread over two ticks' slack)
+            self._ahead = self._stretch(begin + 2 * self.steps)
 
     def _set(self, action: dict[str, float] | None) -> None:
         """Hold the levers of ``action`` (:func:`~bondbench.mjcf.loader.names.hold_levers`)."""
@@ -120,22 +129,26 @@ class ReducedLoaderStepper:
     def _run(self, begin: int) -> None:
         """A new stretch from the period starting at stage ``begin`` (a global index) and the run of the bond graph
         over its periods from the present state."""
-        self._stretch(begin)
+        made, self._ahead = self._ahead, None
+        if made is None or made[0] != begin or self._changed:  # none made ahead, or the levers changed since
+            made = self._stretch(begin)
+        _, self._block, self._values, self._grid, self._u, self._first, self._covered = made
+        self._changed = False
         row = begin - self._first
         rows = self._values[row : row + self._block * 2 * self.steps + 1]
         xs, ys, error = self.loader.system.advance(self._x.copy(), rows, self.dt, self._block * self.steps,
                                                    self.steps, self.time)  # fmt: skip
         self._span, self._read_span, self._read_poses = (self._k, xs, ys, error), None, None
 
-    def _stretch(self, begin: int) -> None:
+    def _stretch(self, begin: int) -> tuple:
         """The stage inputs from BACK stages before ``begin`` (a global stage index) for as many periods as the
         levers have stayed (doubling up to MAX_BLOCK: they are what a stretch a period would give), the stretch's
-        recursions started from the last stretch's values."""
-        self._block = 1 if self._changed else min(2 * self._block, MAX_BLOCK)
-        self._changed = False
+        recursions started from the last stretch's values. Returns (begin, its periods, the input rows, its grid,
+        its levers, its first and last stage), for :meth:`_run` to take."""
+        block = 1 if self._changed else min(2 * self._block, MAX_BLOCK)
         two_n = 2 * self.steps
         first = max(begin - BACK, 0)
-        covered = begin + self._block * two_n
+        covered = begin + block * two_n
         size = covered - first + 1
         u = {k: np.full(size, v) for k, v in self._levers.items()}
         grid: dict = {}
@@ -148,8 +161,7 @@ class ReducedLoaderStepper:
                 grid["start"] = self._start(j)
                 if not grid["start"]["held"]:
                     u["unload"][:] = 1.0  # a released payload stays released
-        self._values = self.loader._stage_rows(u, self._h, grid)
-        self._grid, self._u, self._first, self._covered = grid, u, first, covered
+        return begin, block, self.loader._stage_rows(u, self._h, grid), grid, u, first, covered
 
     def _start(self, j: int) -> dict:
         """Where the next stretch starts: the last stretch's values at its sample ``j`` (and the two before)."""
