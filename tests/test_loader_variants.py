@@ -178,15 +178,15 @@ def test_extended_steady_turn_ground_forces_are_the_centripetal_force(extended, 
     the two axles' lines (steady articulated-steering kinematics), omega = V sin(alpha) / (lr cos(alpha) + lf)."""
     scenario = builtin()["loader_artic_30_working_loaded"]
     grabbed = {}
-    simulate = extended.system.simulate
+    advance = extended.system.advance  # the compiled loop the batch run calls: (states, outputs, error)
 
     def grab(*args, **kwargs):
-        grabbed["run"] = simulate(*args, **kwargs)
+        grabbed["run"] = advance(*args, **kwargs)
         return grabbed["run"]
 
-    monkeypatch.setattr(extended.system, "simulate", grab)
+    monkeypatch.setattr(extended.system, "advance", grab)
     result = extended.simulate(runs.inputs(scenario), scenario.duration, sample_rate=scenario.sample_rate)
-    run, out = grabbed["run"], {name: j for j, name in enumerate(extended.system.outputs)}
+    outputs, out = grabbed["run"][1], {name: j for j, name in enumerate(extended.system.outputs)}
     tail = slice(-50, None)  # the last second: steady
     alpha = float(np.mean(result.signals["artic"][tail]))
     speed = float(
@@ -197,7 +197,7 @@ def test_extended_steady_turn_ground_forces_are_the_centripetal_force(extended, 
     force = np.zeros(2)
     for name, direction in (("lat_front", (-s, c)), ("lat_rear", (0.0, 1.0)), ("long_front", (c, s)),
                             ("long_rear", (1.0, 0.0))):  # fmt: skip
-        force -= float(np.mean(run.y[tail, out[f"{name}.force"]])) * np.array(direction)
+        force -= float(np.mean(outputs[tail, out[f"{name}.force"]])) * np.array(direction)
     omega = speed * s / (p.lr * c + p.lf)
     # the turn's centre, from the rear axle's centre O on its axle line: distance (lf + lr cos) / sin
     centre = np.array([0.0, (p.lf + p.lr * c) / s])
