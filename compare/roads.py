@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from bondbench.mjcf.errors import BondbenchError
-from bondbench.mjcf.names import Inputs
+from bondbench.reduced.vehicle import RoadInputs, Track
 
 if TYPE_CHECKING:
     from scipy.interpolate import CubicSpline
@@ -139,10 +139,11 @@ class RoadProfile:
         return np.where(on, spline(s), 0.0), np.where(on, spline(s, 1), 0.0)
 
 
-def wheel_road(profile: RoadProfile, wheels: Mapping[str, tuple[float, str]], speed: float) -> Inputs:
+def wheel_road(profile: RoadProfile, wheels: Mapping[str, tuple[float, str]], speed: float) -> RoadInputs:
     """``road_<w>`` (m) and ``road_rate_<w>`` (m/s) under each wheel at ``speed`` (m/s): ``wheels`` maps a
     wheel suffix to its longitudinal position (m) and track ("left"/"right"); the foremost wheel reaches the
-    profile's start at t = 0, each other one (x_front - x_w) / speed later."""
+    profile's start at t = 0, each other one (x_front - x_w) / speed later. Evaluated here in numpy; the same
+    roads as data (each track's spline) for the reduced models' compiled pass."""
     if not (np.isfinite(speed) and speed > 0):
         raise RoadError(f"speed must be positive, got {speed!r} m/s")
     x_front = max(x for x, _ in wheels.values())
@@ -156,4 +157,7 @@ def wheel_road(profile: RoadProfile, wheels: Mapping[str, tuple[float, str]], sp
             out[f"road_rate_{w}"] = speed * slope
         return out
 
-    return inputs
+    spline = profile.splines
+    tracks = {f"road_rate_{w}": Track.cubic(spline[side].x, spline[side].c, speed, x_front - x)
+              for w, (x, side) in wheels.items()}  # fmt: skip
+    return RoadInputs(inputs, tracks)

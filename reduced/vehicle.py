@@ -11,10 +11,14 @@ is v_lower - v_upper and its effort (the compression force) pushes the two apart
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
+
+from bondbench.mjcf.errors import BondbenchError
 
 from .bondgraph import BondGraph
 
@@ -120,15 +124,29 @@ def rk4_road_rates(t: np.ndarray, roads: Callable[[np.ndarray], tuple[np.ndarray
     time, times not on a stage grid) it gives the rates at ``t`` as they are.
     """
     t = np.asarray(t, float)
-    mid = 0.5 * (t[:-1:2] + t[2::2])
-    # np.allclose's test, without its overhead
-    if len(t) < 3 or len(t) % 2 == 0 or not (np.abs(t[1::2] - mid) <= 1e-8 + 1e-5 * np.abs(mid)).all():
+    if not _stage_grid(t):
         return np.array(roads(t)[1], float)
     road, rate = roads(t[::2])
     shape = np.shape(rate)[:-1]
     out = np.empty((*shape, len(t)))
     _stage_rates(_rows(road), _rows(rate), t[2] - t[0], out.reshape(-1, len(t)))
     return out
+
+
+@njit(cache=True)
+def _stage_grid(t):  # pragma: no cover - compiled
+    """1 if ``t`` are RK4 stage times (an odd count of at least 3, each odd one the midpoint of its neighbours by
+    np.allclose's test), 2 if their step ends also never decrease, else 0."""
+    n = t.shape[0]
+    if n < 3 or n % 2 == 0:
+        return 0
+    rising = True
+    for k in range(1, n, 2):
+        mid = 0.5 * (t[k - 1] + t[k + 1])
+        if not abs(t[k] - mid) <= 1e-8 + 1e-5 * abs(mid):
+            return 0
+        rising = rising and t[k + 1] >= t[k - 1]
+    return 2 if rising else 1
 
 
 def _rows(values: np.ndarray) -> np.ndarray:
@@ -147,3 +165,222 @@ def _stage_rates(road, rate, h, out):  # pragma: no cover - compiled
             out[i, 2 * k] = rate[i, k]
         for k in range(n - 1):
             out[i, 2 * k + 1] = (6.0 * (road[i, k + 1] - road[i, k]) / h - rate[i, k] - rate[i, k + 1]) / 4.0
+
+
+# --- roads as data ---------------------------------------------------------------------------------------------
+HALF_SINE, CUBIC = 0, 1  # Track kinds
+
+
+@dataclass(frozen=True, eq=False)
+class Track:
+    """The road under one wheel as data: its height z (m) and rate dz/dt (m/s) at time t (s).
+
+    ``HALF_SINE``: z = height sin(phase) with phase = pi speed (t - shift) / length while 0 <= phase <= pi, else
+    0 (``shift``: s, when the wheel reaches the bump; ``length``: m); rate height pi speed / length cos(phase).
+    ``CUBIC``: z = P(s) at the distance s = speed t - shift travelled past the road's start (``shift``: m, the
+    wheel's distance behind the foremost one) while s >= 0, else 0; rate speed P'(s). P is the piecewise cubic
+    of breakpoints ``knots`` (m, from 0) and power coefficients ``coefs`` (4, len(knots) - 1, highest power
+    first: scipy.interpolate.PPoly's layout), evaluated as PPoly evaluates it (the same numbers bit for bit).
+    A time beyond the cubic's last knot is an error. ``speed``: m/s.
+    """
+
+    kind: int
+    speed: float
+    shift: float
+    height: float = 0.0
+    length: float = 1.0
+    knots: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    coefs: np.ndarray = field(default_factory=lambda: np.zeros((4, 0)))
+
+    @classmethod
+    def half_sine(cls, height: float, length: float, speed: float, start: float = 0.0) -> Track:
+        """A half-sine bump of ``height`` and ``length`` (m) reached at ``start`` (s) at ``speed`` (m/s)."""
+        return cls(HALF_SINE, float(speed), float(start), float(height), float(length))
+
+    @classmethod
+    def cubic(cls, knots: np.ndarray, coefs: np.ndarray, speed: float, behind: float = 0.0) -> Track:
+        """A piecewise-cubic profile (see the class docstring) driven at ``speed`` (m/s), the wheel ``behind`` m
+        behind the profile's start at t = 0."""
+        knots, coefs = np.asarray(knots, float), np.asarray(coefs, float)
+        if coefs.shape != (4, len(knots) - 1) or len(knots) < 2:
+            raise BondbenchError(f"a cubic road needs (4, {len(knots) - 1}) coefficients, got {coefs.shape}")
+        return cls(CUBIC, float(speed), float(behind), knots=knots, coefs=coefs)
+
+
+@dataclass(frozen=True, eq=False)
+class RoadInputs:
+    """Road inputs with their roads as data. Called, ``evaluate(t)`` gives name -> values (vectorised numpy: the
+    full models' input and the independent reference); ``tracks`` maps each road-rate input name to its
+    :class:`Track`, which a reduced model evaluates in one compiled pass (:class:`TrackRates`)."""
+
+    evaluate: Callable[[np.ndarray], dict[str, np.ndarray]]
+    tracks: Mapping[str, Track]
+
+    def __call__(self, t: np.ndarray) -> dict[str, np.ndarray]:
+        return self.evaluate(t)
+
+
+class TrackRates:
+    """Bond-graph inputs from roads as data: the road rates (m/s) of ``tracks`` (input name -> :class:`Track`),
+    the inputs named in ``zeros`` zero, made in one compiled pass.
+
+    On RK4 stage times the tracks are evaluated at the step ends only and the midpoint rates are Simpson-consistent
+    (:func:`rk4_road_rates`'s rule, the same numbers bit for bit); elsewhere they are the rates at the times. The
+    core's ``System.sample_inputs`` takes the whole row block from :meth:`rows`; called, it gives name -> values.
+    """
+
+    def __init__(self, tracks: Mapping[str, Track], zeros: tuple[str, ...] = ()) -> None:
+        self.names = tuple(tracks)
+        self.zeros = tuple(zeros)
+        self._tracks = tuple(tracks.values())
+        self._packed = _pack(self._tracks)
+        self._cols: dict[tuple[str, ...], np.ndarray] = {}
+
+    def rows(self, t: np.ndarray, names: tuple[str, ...]) -> np.ndarray:
+        """Inputs ``names`` (columns) at times ``t`` (s, rows); a name neither a track nor zero is an error."""
+        cols = self._cols.get(names)
+        if cols is None:
+            missing = [n for n in names if n not in self.names and n not in self.zeros]
+            if missing:
+                given = sorted(self.names + self.zeros)
+                raise BondbenchError(f"road inputs lack {', '.join(missing)} (given: {given})")
+            cols = self._cols[names] = np.array([names.index(n) if n in names else -1 for n in self.names])
+        t = np.asarray(t, float)
+        u = np.zeros((len(t), len(names)))
+        beyond = _track_rows(t, *self._packed, cols, u)
+        if beyond >= 0:
+            track = self._tracks[beyond]
+            asked = float(np.max(track.speed * t - track.shift))
+            raise BondbenchError(f"{self.names[beyond]}: the road profile is {track.knots[-1]:.1f} m long; "
+                                 f"{asked:.1f} m asked")  # fmt: skip
+        return u
+
+    def __call__(self, t: np.ndarray) -> dict[str, np.ndarray]:
+        names = self.names + self.zeros
+        return dict(zip(names, self.rows(np.asarray(t, float), names).T, strict=True))
+
+
+def _pack(tracks: tuple[Track, ...]) -> tuple:
+    """The tracks as the arrays :func:`_track_rows` takes: kinds, (speed, shift, height, length) rows, the cubics'
+    knots and coefficients concatenated (a profile shared by several tracks once) and each track's knot range."""
+    kinds = np.array([tr.kind for tr in tracks], dtype=np.int64)
+    params = np.array([[tr.speed, tr.shift, tr.height, tr.length] for tr in tracks], dtype=float).reshape(-1, 4)
+    first, last = np.zeros(len(tracks), np.int64), np.zeros(len(tracks), np.int64)
+    knots, coefs, seen, at = [], [], {}, 0
+    for j, tr in enumerate(tracks):
+        if tr.kind != CUBIC:
+            continue
+        if id(tr.knots) not in seen:
+            seen[id(tr.knots)] = at
+            knots.append(tr.knots)
+            coefs.append(np.hstack([tr.coefs, np.zeros((4, 1))]))  # one column a knot, the last one unused
+            at += len(tr.knots)
+        first[j] = seen[id(tr.knots)]
+        last[j] = first[j] + len(tr.knots)
+    knots_all = np.concatenate(knots) if knots else np.zeros(1)
+    coefs_all = np.ascontiguousarray(np.hstack(coefs)) if coefs else np.zeros((4, 1))
+    return kinds, params, knots_all, coefs_all, first, last
+
+
+@njit(cache=True)
+def _track_rows(t, kinds, params, knots, coefs, first, last, cols, u):  # pragma: no cover - compiled
+    """Write each track's rates at ``t`` into column ``cols[j]`` of ``u`` (none if -1): on RK4 stage times the step
+    ends' rates and the Simpson-consistent midpoints. Returns the first track whose cubic ran out at some time,
+    else -1."""
+    n = t.shape[0]
+    grid = _stage_grid(t)
+    h = t[2] - t[0] if grid else 0.0
+    for j in range(kinds.shape[0]):
+        col = cols[j]
+        if col < 0:
+            continue
+        kind, speed, shift, height, length = kinds[j], params[j, 0], params[j, 1], params[j, 2], params[j, 3]
+        a, b = first[j], last[j]
+        hint = a
+        out = False
+        if not grid:
+            for i in range(n):
+                _, r, hint, out1 = _track_at(kind, speed, shift, height, length, knots, coefs, a, b, hint, t[i])
+                out = out or out1
+                u[i, col] = r
+        else:
+            lo, hi = 0, (n - 1) // 2  # the step ends evaluated; the others' rates and their midpoints are zero
+            if kind == HALF_SINE and grid == 2 and speed > 0.0 and length > 0.0:
+                lo, hi = _bump_steps(t, speed, shift, length)
+            if lo > hi:
+                continue
+            z0, r0, hint, out = _track_at(kind, speed, shift, height, length, knots, coefs, a, b, hint, t[2 * lo])
+            u[2 * lo, col] = r0
+            for k in range(lo + 1, hi + 1):
+                z1, r1, hint, out1 = _track_at(kind, speed, shift, height, length, knots, coefs, a, b, hint, t[2 * k])
+                out = out or out1
+                u[2 * k, col] = r1
+                u[2 * k - 1, col] = (6.0 * (z1 - z0) / h - r0 - r1) / 4.0
+                z0, r0 = z1, r1
+        if out:
+            return j
+    return -1
+
+
+@njit(cache=True)
+def _bump_steps(t, speed, shift, length):  # pragma: no cover - compiled
+    """The first and last step ends of the stage times ``t`` (rising) to evaluate for a half-sine bump (speed and
+    length positive): those on it and one either side (its phase rises with t, so they are one run); (1, 0) if
+    the bump lies between two step ends or outside ``t``."""
+    m = (t.shape[0] - 1) // 2
+    lo, hi = 0, m + 1  # the first step end with phase >= 0, by bisection
+    while lo < hi:
+        k = (lo + hi) // 2
+        if _bump_phase(speed, shift, length, t[2 * k]) >= 0.0:
+            hi = k
+        else:
+            lo = k + 1
+    first = lo
+    lo, hi = -1, m  # the last one with phase <= pi
+    while lo < hi:
+        k = (lo + hi + 1) // 2
+        if _bump_phase(speed, shift, length, t[2 * k]) <= math.pi:
+            lo = k
+        else:
+            hi = k - 1
+    if first > lo:
+        return 1, 0
+    return max(first - 1, 0), min(lo + 1, m)
+
+
+@njit(cache=True)
+def _bump_phase(speed, shift, length, tt):  # pragma: no cover - compiled
+    """A half-sine bump's phase (rad) at time ``tt`` (see :class:`Track`), in numpy's order of operations."""
+    return math.pi * speed * (tt - shift) / length
+
+
+@njit(cache=True)
+def _track_at(kind, speed, shift, height, length, knots, coefs, a, b, hint, tt):  # pragma: no cover - compiled
+    """Height, rate of one track at time ``tt`` (see :class:`Track`), the knot interval found (the next search's
+    start) and whether ``tt`` lies beyond a cubic's last knot."""
+    if kind == HALF_SINE:  # in numpy's order of operations
+        phase = _bump_phase(speed, shift, length, tt)
+        if phase >= 0.0 and phase <= math.pi:
+            return height * math.sin(phase), height * math.pi * speed / length * math.cos(phase), hint, False
+        return 0.0, 0.0, hint, False
+    s = speed * tt - shift
+    if s > knots[b - 1]:
+        return 0.0, 0.0, hint, True
+    if not s >= 0.0:
+        return 0.0, 0.0, hint, False
+    # the interval i with knots[i] <= s < knots[i + 1] (the last one at the end), searched from the hint
+    i = min(max(hint, a), b - 2)
+    while i > a and s < knots[i]:
+        i -= 1
+    while i < b - 2 and s >= knots[i + 1]:
+        i += 1
+    x = s - knots[i]
+    # PPoly's power series, lowest power first, and its first derivative's (prefactors 1, 2, 3)
+    z = coefs[3, i] * 1.0
+    z = z + coefs[2, i] * x * 1.0
+    z = z + coefs[1, i] * (x * x) * 1.0
+    z = z + coefs[0, i] * (x * x * x) * 1.0
+    d = coefs[2, i] * 1.0 * 1.0
+    d = d + coefs[1, i] * x * 2.0
+    d = d + coefs[0, i] * (x * x) * 3.0
+    return z, speed * d, i, False

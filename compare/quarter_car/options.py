@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bondbench.mjcf.names import Inputs
+from bondbench.reduced.vehicle import RoadInputs, Track
 
 from ..scenarios import TableReader
 
@@ -27,8 +27,9 @@ class QuarterCarOptions:
         """Car speed (m/s)."""
         return self.speed_kmh / 3.6
 
-    def road(self) -> Inputs:
-        """Road height and rate under the tyre: z = H sin(pi V t / L) for 0 <= t <= L/V, else 0 (m, m/s)."""
+    def road(self) -> RoadInputs:
+        """Road height and rate under the tyre: z = H sin(pi V t / L) for 0 <= t <= L/V, else 0 (m, m/s), in numpy;
+        the same road as data (a half-sine track) for the reduced model's compiled pass."""
         height, length, speed = self.bump_height, self.bump_length, self.speed
 
         def inputs(t: np.ndarray) -> dict[str, np.ndarray]:
@@ -39,7 +40,7 @@ class QuarterCarOptions:
             rate[on] = height * np.pi * speed / length * np.cos(phase[on])
             return {"road": road, "road_rate": rate}
 
-        return inputs
+        return RoadInputs(inputs, {"road_rate": Track.half_sine(height, length, speed)})
 
 
 def parse(reader: TableReader, table: dict, after: int) -> QuarterCarOptions:

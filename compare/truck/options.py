@@ -8,8 +8,9 @@ from functools import cache
 
 import numpy as np
 
-from bondbench.mjcf.names import WHEELS, Inputs
+from bondbench.mjcf.names import WHEELS
 from bondbench.mjcf.truck.control import MODES
+from bondbench.reduced.vehicle import RoadInputs, Track
 
 from ..comfort import ComfortError, check_duration, weighting
 from ..roads import CLASSES, RoadProfile, wheel_road
@@ -43,12 +44,15 @@ class TruckOptions:
         """Truck speed (m/s)."""
         return self.speed_kmh / 3.6
 
-    def road(self, wheel_x: dict[str, float], wheel_y: dict[str, float] | None = None, duration: float = 0.0) -> Inputs:
+    def road(
+        self, wheel_x: dict[str, float], wheel_y: dict[str, float] | None = None, duration: float = 0.0
+    ) -> RoadInputs:
         """Road displacement and rate under each tyre: the ISO 8608 road of ``road_class`` (which needs each
         wheel's lateral position ``wheel_y`` (m) and the run's ``duration`` (s)), else the bump below.
 
         ``wheel_x`` is each wheel's longitudinal position (m) from the MJCF; the bump reaches the front
-        wheels at t = 0 and wheel w at t0_w = (x_front - x_w) / V (the rear ones at A/V).
+        wheels at t = 0 and wheel w at t0_w = (x_front - x_w) / V (the rear ones at A/V). Evaluated in numpy;
+        the same road as data (a half-sine track a wheel) for the reduced model's compiled pass.
         """
         if self.road_class is not None:
             if wheel_y is None:
@@ -73,7 +77,7 @@ class TruckOptions:
                 out[f"road_{w}"], out[f"road_rate_{w}"] = road, rate
             return out
 
-        return inputs
+        return RoadInputs(inputs, {f"road_rate_{w}": Track.half_sine(height, length, speed, delays[w]) for w in WHEELS})
 
 
 @cache

@@ -498,19 +498,23 @@ class System:
 
     # --- simulation --------------------------------------------------------------------------------
     def sample_inputs(self, inputs: Inputs | None, t: np.ndarray, driven: tuple[str, ...] = ()) -> np.ndarray:
-        """Input values at times ``t`` (one row each) from a vectorised function returning name -> array."""
-        values = inputs(t) if inputs is not None else {}
-        u = np.zeros((len(t), len(self.inputs)))
-        for j, name in enumerate(self.inputs):
-            if name in driven:
-                continue
-            if name not in values:
-                raise BondbenchError(f"{self.name}: input '{name}' is not given (given: {sorted(values)})")
-            u[:, j] = values[name]  # broadcasts a scalar or a (len(t),) array
-        bad = ~np.isfinite(u)
-        if bad.any():
-            row, col = np.argwhere(bad)[0]
-            raise BondbenchError(f"{self.name}: input '{self.inputs[col]}' is not finite at t = {t[row]:.6g} s")
+        """Input values at times ``t`` (one row each) from a vectorised function returning name -> array, or from
+        its ``rows(t, names)`` if it has one: every input column at once, (len(t), len(names)), in one pass (a
+        compiled input, say; the columns of ``driven`` inputs are overwritten by the controller)."""
+        rows = getattr(inputs, "rows", None)
+        if rows is not None:
+            u = rows(t, self.inputs)
+        else:
+            values = inputs(t) if inputs is not None else {}
+            u = np.zeros((len(t), len(self.inputs)))
+            for j, name in enumerate(self.inputs):
+                if name in driven:
+                    continue
+                if name not in values:
+                    raise BondbenchError(f"{self.name}: input '{name}' is not given (given: {sorted(values)})")
+                u[:, j] = values[name]  # broadcasts a scalar or a (len(t),) array
+        if not np.isfinite(u.sum()):  # one sum, not a mask (a finite sum has no inf or NaN in it)
+            _check_finite(self, u, t)
         return u
 
     def simulate(
@@ -777,6 +781,14 @@ class Stepper:
         u = self._row(np.array([2 * self._n * (0.5 * self.dt)]))[0]
         self._kernel.control(self._x, u, *mats, meas, ref, drive, self._z, self._ctrl_out, self._n == 0)
         self._ctrl_at = self._n
+
+
+def _check_finite(system: System, u: np.ndarray, t: np.ndarray) -> None:
+    """A :class:`BondbenchError` naming the first non-finite input of ``u`` and its time, if there is one."""
+    bad = ~np.isfinite(u)
+    if bad.any():
+        row, col = np.argwhere(bad)[0]
+        raise BondbenchError(f"{system.name}: input '{system.inputs[col]}' is not finite at t = {t[row]:.6g} s")
 
 
 @njit
