@@ -215,9 +215,21 @@ class RoadInputs:
 
     evaluate: Callable[[np.ndarray], dict[str, np.ndarray]]
     tracks: Mapping[str, Track]
+    _rates: dict = field(default_factory=dict, repr=False)
 
     def __call__(self, t: np.ndarray) -> dict[str, np.ndarray]:
         return self.evaluate(t)
+
+    def rates(self, names: tuple[str, ...], zeros: tuple[str, ...] = ()) -> TrackRates:
+        """The :class:`TrackRates` of the tracks ``names`` with the inputs ``zeros`` zero, made once (a road's
+        static part: packed for the compiled pass); a name without a track is an error."""
+        key = (names, zeros)
+        if key not in self._rates:
+            missing = [n for n in names if n not in self.tracks]
+            if missing:
+                raise BondbenchError(f"road tracks lack {', '.join(missing)} (given: {sorted(self.tracks)})")
+            self._rates[key] = TrackRates({n: self.tracks[n] for n in names}, zeros)
+        return self._rates[key]
 
 
 class TrackRates:

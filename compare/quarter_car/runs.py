@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from collections.abc import Sequence
 from dataclasses import replace
-from functools import cache
+from functools import cache, lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +24,7 @@ from bondbench.reduced.bondgraph.batch import VariantSystem, simulate_batch
 from bondbench.reduced.quarter_car import QuarterCarParams, ReducedQuarterCar
 from bondbench.reduced.quarter_car.model import DT as REDUCED_DT
 from bondbench.reduced.quarter_car.stepper import QuarterCarStepper
+from bondbench.reduced.vehicle import RoadInputs
 
 from ..arguments import add_run_window, one_off
 from ..arguments import positive as _positive
@@ -47,8 +48,9 @@ def full_model(setting: Setting | None = None, mjcf: Path | None = None) -> Full
     return FullQuarterCar.from_mjcf(mjcf, integrator=setting.integrator, timestep=setting.timestep)
 
 
-def inputs(scenario: Scenario, mjcf: Path | None = None) -> Inputs:
-    """Road height and rate under the tyre, the same for both models."""
+@lru_cache(maxsize=256)
+def inputs(scenario: Scenario, mjcf: Path | None = None) -> RoadInputs:
+    """Road height and rate under the tyre, the same for both models; made once a scenario (it is static)."""
     return scenario.options.road()
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 from dataclasses import replace
-from functools import cache
+from functools import cache, lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -12,13 +12,14 @@ import mujoco
 
 from bondbench.mjcf import model_path
 from bondbench.mjcf.files import XmlIndex, compile_file
-from bondbench.mjcf.names import WHEELS, Inputs
+from bondbench.mjcf.names import WHEELS
 from bondbench.mjcf.results import SimResult, Sink
 from bondbench.mjcf.truck.control import MODES
 from bondbench.mjcf.truck.names import SCENES
 from bondbench.reduced.bondgraph.batch import VariantSystem
 from bondbench.reduced.truck import ReducedTruck
 from bondbench.reduced.truck.params import TruckParams
+from bondbench.reduced.vehicle import RoadInputs
 
 from ..arguments import add_run_window, one_off
 from ..arguments import positive as _positive
@@ -77,8 +78,10 @@ def wheel_y(mjcf: Path | None = None) -> dict[str, float]:
     return {w: xy[1] for w, xy in contact_points(mjcf).items()}
 
 
-def inputs(scenario: Scenario, mjcf: Path | None = None) -> Inputs:
-    """Road height and rate under each tyre, the same for both models (a random road's profile is made once).
+@lru_cache(maxsize=256)
+def inputs(scenario: Scenario, mjcf: Path | None = None) -> RoadInputs:
+    """Road height and rate under each tyre, the same for both models; a scenario's road is static, so made once
+    (a random road's profile too) and shared by every run of it.
 
     ``mjcf`` is only ever an edited copy of a built-in truck scene (a sweep's variant): the command line offers
     ``--mjcf`` only for machines with a contract check."""

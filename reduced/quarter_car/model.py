@@ -14,13 +14,12 @@ from pathlib import Path
 
 import numpy as np
 
-from bondbench.mjcf.errors import BondbenchError
 from bondbench.mjcf.names import TIME, evaluate_inputs, names_of
 from bondbench.mjcf.quarter_car.names import INPUTS, SIGNALS
 from bondbench.mjcf.results import RunStats, SimResult, Sink
 
 from ..bondgraph import BondGraph, System, Trajectory
-from ..vehicle import TrackRates, rk4_road_rates
+from ..vehicle import RoadInputs, rk4_road_rates
 from .params import QuarterCarParams
 
 DT = 0.5e-3  # s: RK4 step; the fastest pole (wheel hop, about 74 1/s) needs dt < 2.7/74 = 36 ms
@@ -92,13 +91,10 @@ class ReducedQuarterCar:
     def system_inputs(self, inputs):
         """The bond graph's inputs from the scenario's ``road`` and ``road_rate``: ``road_rate`` (m/s) and the
         actuator's ctrl (zero). A road given as data (a :class:`RoadInputs`) is evaluated in one compiled pass
-        (:class:`TrackRates`, the same numbers)."""
+        (``TrackRates``, the same numbers)."""
         actuator = self.params.actuator
-        tracks = getattr(inputs, "tracks", None)
-        if tracks is not None:
-            if "road_rate" not in tracks:
-                raise BondbenchError(f"reduced quarter_car: road tracks lack road_rate (given: {sorted(tracks)})")
-            return TrackRates({"road_rate": tracks["road_rate"]}, (actuator.name,) if actuator is not None else ())
+        if isinstance(inputs, RoadInputs):
+            return inputs.rates(("road_rate",), (actuator.name,) if actuator is not None else ())
 
         def roads(times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             given = evaluate_inputs(inputs, times, INPUTS, "reduced quarter_car")

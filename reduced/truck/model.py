@@ -26,11 +26,12 @@ from bondbench.mjcf.truck.control import ACTIVE, laws
 from bondbench.mjcf.truck.names import INPUTS, SIGNALS
 
 from ..bondgraph import BondGraph, DiscreteController, System, Trajectory, combine, pid
-from ..vehicle import TrackRates, point_mass, rigid_body_3dof, rk4_road_rates, spring_damper, suspension, tyre
+from ..vehicle import RoadInputs, point_mass, rigid_body_3dof, rk4_road_rates, spring_damper, suspension, tyre
 from .params import BODIES, TruckParams
 
 MOMENTA = {"heave": "m", "roll": "J_wx", "pitch": "J_wy"}  # DOF -> its I element in rigid_body_3dof
 DT = 0.5e-3  # s, the RK4 step of every run (a sweep's batched runs take it too)
+ROAD_RATES = tuple(f"road_rate_{w}" for w in WHEELS)  # the graph's road inputs (m/s), one a tyre
 
 
 def build_graph(p: TruckParams) -> BondGraph:
@@ -144,14 +145,9 @@ class ReducedTruck:
         """The bond graph's inputs from the road ``inputs(t)`` (INPUTS): road rates under the tyres (consistent
         with RK4's quadrature of the road heights) and zero active forces (a controller or a held input drives
         them instead). Roads given as data (a :class:`RoadInputs`) are evaluated in one compiled pass
-        (:class:`TrackRates`, the same numbers)."""
-        tracks = getattr(inputs, "tracks", None)
-        if tracks is not None:
-            rates = [f"road_rate_{w}" for w in WHEELS]
-            missing = [n for n in rates if n not in tracks]
-            if missing:
-                raise BondbenchError(f"reduced truck: road tracks lack {', '.join(missing)}")
-            return TrackRates({n: tracks[n] for n in rates}, tuple(f"f_act_{w}" for w in ACTIVE))
+        (``TrackRates``, the same numbers)."""
+        if isinstance(inputs, RoadInputs):
+            return inputs.rates(ROAD_RATES, tuple(f"f_act_{w}" for w in ACTIVE))
 
         def roads(times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:  # heights and rates, one row a wheel
             given = inputs(times)
