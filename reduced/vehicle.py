@@ -237,8 +237,10 @@ class TrackRates:
     the inputs named in ``zeros`` zero, made in one compiled pass.
 
     On RK4 stage times the tracks are evaluated at the step ends only and the midpoint rates are Simpson-consistent
-    (:func:`rk4_road_rates`'s rule, the same numbers bit for bit); elsewhere they are the rates at the times. The
-    core's ``System.sample_inputs`` takes the whole row block from :meth:`rows`; called, it gives name -> values.
+    (:func:`rk4_road_rates`'s rule, the same numbers bit for bit), and only where a road is not flat: a bump's
+    track is evaluated on the bump and one step end either side (found by bisection), every other rate is zero.
+    :meth:`window` gives those rows alone (the core's ``System.simulate`` loop reads zeros elsewhere), :meth:`rows`
+    every row, and called it gives name -> values.
     """
 
     def __init__(self, tracks: Mapping[str, Track], zeros: tuple[str, ...] = ()) -> None:
@@ -248,8 +250,10 @@ class TrackRates:
         self._packed = _pack(self._tracks)
         self._cols: dict[tuple[str, ...], np.ndarray] = {}
 
-    def rows(self, t: np.ndarray, names: tuple[str, ...]) -> np.ndarray:
-        """Inputs ``names`` (columns) at times ``t`` (s, rows); a name neither a track nor zero is an error."""
+    def window(self, t: np.ndarray, names: tuple[str, ...]) -> tuple[int, np.ndarray, np.ndarray]:
+        """Inputs ``names`` (columns) at times ``t`` (s) as (first, rows, rest): the values at ``t[first : first +
+        len(rows)]`` one a row, at every other time the row ``rest`` (zeros). A name neither a track nor zero, or a
+        time beyond a cubic road's end, is an error."""
         cols = self._cols.get(names)
         if cols is None:
             missing = [n for n in names if n not in self.names and n not in self.zeros]
@@ -258,13 +262,22 @@ class TrackRates:
                 raise BondbenchError(f"road inputs lack {', '.join(missing)} (given: {given})")
             cols = self._cols[names] = np.array([names.index(n) if n in names else -1 for n in self.names])
         t = np.asarray(t, float)
-        u = np.zeros((len(t), len(names)))
-        beyond = _track_rows(t, *self._packed, cols, u)
+        first, rows, beyond = _track_window(t, *self._packed, cols, len(names))
         if beyond >= 0:
             track = self._tracks[beyond]
             asked = float(np.max(track.speed * t - track.shift))
             raise BondbenchError(f"{self.names[beyond]}: the road profile is {track.knots[-1]:.1f} m long; "
                                  f"{asked:.1f} m asked")  # fmt: skip
+        return first, rows, np.zeros(len(names))
+
+    def rows(self, t: np.ndarray, names: tuple[str, ...]) -> np.ndarray:
+        """Inputs ``names`` (columns) at times ``t`` (s), one row a time (see :meth:`window`)."""
+        first, rows, rest = self.window(t, names)
+        if first == 0 and len(rows) == len(t):
+            return rows
+        u = np.empty((len(t), len(names)))
+        u[:] = rest
+        u[first : first + len(rows)] = rows
         return u
 
     def __call__(self, t: np.ndarray) -> dict[str, np.ndarray]:
@@ -273,7 +286,7 @@ class TrackRates:
 
 
 def _pack(tracks: tuple[Track, ...]) -> tuple:
-    """The tracks as the arrays :func:`_track_rows` takes: kinds, (speed, shift, height, length) rows, the cubics'
+    """The tracks as the arrays :func:`_track_window` takes: kinds, (speed, shift, height, length) rows, the cubics'
     knots and coefficients concatenated (a profile shared by several tracks once) and each track's knot range."""
     kinds = np.array([tr.kind for tr in tracks], dtype=np.int64)
     params = np.array([[tr.speed, tr.shift, tr.height, tr.length] for tr in tracks], dtype=float).reshape(-1, 4)
@@ -295,14 +308,34 @@ def _pack(tracks: tuple[Track, ...]) -> tuple:
 
 
 @njit(cache=True)
-def _track_rows(t, kinds, params, knots, coefs, first, last, cols, u):  # pragma: no cover - compiled
-    """Write each track's rates at ``t`` into column ``cols[j]`` of ``u`` (none if -1): on RK4 stage times the step
-    ends' rates and the Simpson-consistent midpoints. Returns the first track whose cubic ran out at some time,
-    else -1."""
+def _track_window(t, kinds, params, knots, coefs, first, last, cols, nu):  # pragma: no cover - compiled
+    """Each track's rates at ``t`` in column ``cols[j]`` (none if -1) of ``nu`` columns, as (first, rows, beyond):
+    the rows of ``t[first:]`` where a rate may be nonzero (zeros elsewhere) and the first track whose cubic ran
+    out at some time (-1: none). On RK4 stage times the step ends' rates and the Simpson-consistent midpoints."""
     n = t.shape[0]
     grid = _stage_grid(t)
+    nt = kinds.shape[0]
+    lo, hi = np.zeros(nt, np.int64), np.full(nt, -1, np.int64)  # each track's step ends to evaluate
+    if grid:
+        m = (n - 1) // 2
+        k0, k1 = m + 1, -1
+        for j in range(nt):
+            if cols[j] < 0:
+                continue
+            lo[j], hi[j] = 0, m
+            if kinds[j] == HALF_SINE and grid == 2 and params[j, 0] > 0.0 and params[j, 3] > 0.0:
+                lo[j], hi[j] = _bump_steps(t, params[j, 0], params[j, 1], params[j, 3])
+            if lo[j] <= hi[j]:
+                k0, k1 = min(k0, lo[j]), max(k1, hi[j])
+        if k0 > k1:
+            return 0, np.zeros((0, nu)), -1
+        start = 2 * k0
+        u = np.zeros((2 * (k1 - k0) + 1, nu))
+    else:
+        start = 0
+        u = np.zeros((n, nu))
     h = t[2] - t[0] if grid else 0.0
-    for j in range(kinds.shape[0]):
+    for j in range(nt):
         col = cols[j]
         if col < 0:
             continue
@@ -315,23 +348,19 @@ def _track_rows(t, kinds, params, knots, coefs, first, last, cols, u):  # pragma
                 _, r, hint, out1 = _track_at(kind, speed, shift, height, length, knots, coefs, a, b, hint, t[i])
                 out = out or out1
                 u[i, col] = r
-        else:
-            lo, hi = 0, (n - 1) // 2  # the step ends evaluated; the others' rates and their midpoints are zero
-            if kind == HALF_SINE and grid == 2 and speed > 0.0 and length > 0.0:
-                lo, hi = _bump_steps(t, speed, shift, length)
-            if lo > hi:
-                continue
-            z0, r0, hint, out = _track_at(kind, speed, shift, height, length, knots, coefs, a, b, hint, t[2 * lo])
-            u[2 * lo, col] = r0
-            for k in range(lo + 1, hi + 1):
+        elif lo[j] <= hi[j]:
+            k = lo[j]
+            z0, r0, hint, out = _track_at(kind, speed, shift, height, length, knots, coefs, a, b, hint, t[2 * k])
+            u[2 * k - start, col] = r0
+            for k in range(lo[j] + 1, hi[j] + 1):
                 z1, r1, hint, out1 = _track_at(kind, speed, shift, height, length, knots, coefs, a, b, hint, t[2 * k])
                 out = out or out1
-                u[2 * k, col] = r1
-                u[2 * k - 1, col] = (6.0 * (z1 - z0) / h - r0 - r1) / 4.0
+                u[2 * k - start, col] = r1
+                u[2 * k - 1 - start, col] = (6.0 * (z1 - z0) / h - r0 - r1) / 4.0
                 z0, r0 = z1, r1
         if out:
-            return j
-    return -1
+            return start, u, j
+    return start, u, -1
 
 
 @njit(cache=True)

@@ -74,7 +74,7 @@ def run_batch(X0, U, P, dt, nsteps, sample_every, ctrl_every, A, B, C, D, Z0, me
     for v in prange(X0.shape[0]):
         x = X0[v].copy()
         STATUS[v] = run(x, U[v], P[v], dt, nsteps, sample_every, ctrl_every, A[v], B[v], C[v], D[v], Z0[v], meas,
-                        ref[v], drive, XS[v], YS[v], US[v], DXS[v], BAD[v])
+                        ref[v], drive, XS[v], YS[v], US[v], DXS[v], BAD[v], 0, U[v, 0])
 '''
 
 

@@ -97,9 +97,10 @@ def bonds(x, u, e, f):
 
 
 @njit(cache=True)
-def run(x, U, dt, nsteps, sample_every, ctrl_every, A, B, C, D, Z0, meas, ref, drive, X, Y, UR, DX, bad):
+def run(x, U, dt, nsteps, sample_every, ctrl_every, A, B, C, D, Z0, meas, ref, drive, X, Y, UR, DX, bad, first, rest):
     nx = x.shape[0]
     nu = U.shape[1]
+    nr = U.shape[0]
     nz = A.shape[0]
     nm = meas.shape[0]
     nd = drive.shape[0]
@@ -119,8 +120,13 @@ def run(x, U, dt, nsteps, sample_every, ctrl_every, A, B, C, D, Z0, meas, ref, d
     h2 = 0.5 * dt
     h6 = dt / 6.0
     for n in range(nsteps + 1):
-        for j in range(nu):
-            u[j] = U[2 * n, j]
+        row = 2 * n - first  # U holds stage rows first, first + 1, ...; the others are rest
+        if row >= 0 and row < nr:
+            for j in range(nu):
+                u[j] = U[row, j]
+        else:
+            for j in range(nu):
+                u[j] = rest[j]
         for j in range(nd):
             u[drive[j]] = held[j]
         if ctrl_every > 0 and n % ctrl_every == 0:
@@ -136,9 +142,18 @@ def run(x, U, dt, nsteps, sample_every, ctrl_every, A, B, C, D, Z0, meas, ref, d
             DX[r, :] = k1
         if n == nsteps:
             break
-        for j in range(nu):
-            uh[j] = U[2 * n + 1, j]
-            u1[j] = U[2 * n + 2, j]
+        if row + 1 >= 0 and row + 1 < nr:
+            for j in range(nu):
+                uh[j] = U[row + 1, j]
+        else:
+            for j in range(nu):
+                uh[j] = rest[j]
+        if row + 2 >= 0 and row + 2 < nr:
+            for j in range(nu):
+                u1[j] = U[row + 2, j]
+        else:
+            for j in range(nu):
+                u1[j] = rest[j]
         for j in range(nd):
             uh[drive[j]] = held[j]
             u1[drive[j]] = held[j]
@@ -517,6 +532,22 @@ class System:
             _check_finite(self, u, t)
         return u
 
+    def sample_window(self, inputs: Inputs | None, t: np.ndarray, driven: tuple[str, ...] = ()
+                      ) -> tuple[int, np.ndarray, np.ndarray]:  # fmt: skip
+        """Input values at times ``t`` as (first, rows, rest): those at ``t[first : first + len(rows)]`` one a row,
+        at every other time the row ``rest``. From the input's ``window(t, names)`` if it has one (inputs that are
+        constant outside a window, a bump say, need not be written out at every time), else all of
+        :meth:`sample_inputs` (first 0)."""
+        window = getattr(inputs, "window", None)
+        if window is None:
+            u = self.sample_inputs(inputs, t, driven)
+            return 0, u, u[0] if len(u) else np.zeros(len(self.inputs))
+        first, rows, rest = window(t, self.inputs)
+        for block, at in ((rows, t[first:]), (rest[None], t[:1])):
+            if not np.isfinite(block.sum()):
+                _check_finite(self, block, at)
+        return first, rows, rest
+
     def simulate(
         self,
         x0: np.ndarray,
@@ -552,9 +583,9 @@ class System:
                                                                     controller)  # fmt: skip
         plan = self._plan(duration, dt, sample_rate, controller)
         n_samples, nsteps, sample_every = plan.n_samples, plan.nsteps, plan.sample_every
-        u_all = self.sample_inputs(inputs, plan.stage_t, plan.driven)
+        first, u_all, rest = self.sample_window(inputs, plan.stage_t, plan.driven)
         x = np.array(x0, float)
-        self.check_timestep(dt, x, u_all[0])
+        self.check_timestep(dt, x, u_all[0] if first == 0 and len(u_all) else rest)
         ctrl_every, meas, drive, mats, ref = plan.controller
         nx = len(self.states)
         xs = np.empty((n_samples + 1, nx))
@@ -564,7 +595,7 @@ class System:
         bad = np.empty(nx)
         start = time.perf_counter()
         status = self._module.run(x, u_all, dt, nsteps, sample_every, ctrl_every, *mats, meas, ref, drive,
-                                  xs, ys, us, dxs, bad)  # fmt: skip
+                                  xs, ys, us, dxs, bad, first, rest)  # fmt: skip
         wall = time.perf_counter() - start
         if status >= 0:
             j = int(np.flatnonzero(~np.isfinite(bad))[0])
@@ -607,7 +638,7 @@ class System:
             self._no_controller = self._controller_arrays(None, dt)[1:]
         meas, drive, mats, ref = self._no_controller
         status = self._module.run(x, rows, dt, nsteps, sample_every, 0, *mats, meas, ref, drive, xs, ys,
-                                  np.empty((n, len(self.inputs))), np.empty_like(xs), bad)  # fmt: skip
+                                  np.empty((n, len(self.inputs))), np.empty_like(xs), bad, 0, rows[0])  # fmt: skip
         if status < 0:
             return xs, ys, None
         j = int(np.flatnonzero(~np.isfinite(bad))[0])
