@@ -108,3 +108,39 @@ def test_run_reduced_imports_no_plotting_table_or_bench_module(tmp_path):
     )
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, check=True)
     assert proc.stdout.splitlines()[-1] == "loaded:", proc.stdout
+
+
+class _Windowed:
+    """A road rate given as a window of stage rows (from stage row ``first``) and a constant row elsewhere."""
+
+    def __init__(self, values, first: int, stop: int) -> None:
+        self.values, self.first, self.stop = values, first, stop
+
+    def window(self, t, names):
+        u = np.column_stack([self.values(t)[n] for n in names])
+        return self.first, np.ascontiguousarray(u[self.first : self.stop]), u[0].copy()
+
+
+def test_a_window_of_stage_rows_and_a_constant_row_elsewhere_run_as_every_row_bitwise():
+    """The core loop reads stage rows first .. stop - 1 from the window and the constant row at the other times:
+    the same run as the input function sampled at every stage time (odd and even bounds; an empty window)."""
+    from bondbench.compare.quarter_car import runs as qc_runs
+
+    car = qc_runs.reduced_model()
+    system = car.system
+    level = 0.02  # m/s: the rate outside the window (the constant row)
+
+    def bump(t):
+        inside = (t >= 0.1) & (t <= 0.25)
+        return {n: np.where(inside, np.sin(40 * t), level) if n == "road_rate" else np.zeros_like(t)
+                for n in system.inputs}  # fmt: skip
+
+    def flat(t):
+        return {n: np.full_like(t, level if n == "road_rate" else 0.0) for n in system.inputs}
+
+    for values, first, stop in ((bump, 400, 1001), (bump, 399, 1002), (flat, 0, 0)):
+        every = system.simulate(car.x_eq, values, duration=0.4, dt=DT, sample_rate=1000.0)
+        run = system.simulate(car.x_eq, _Windowed(values, first, stop), duration=0.4, dt=DT, sample_rate=1000.0)
+        np.testing.assert_array_equal(run.x, every.x)
+        np.testing.assert_array_equal(run.u, every.u)
+        assert np.abs(every.x[-1] - car.x_eq).max() > 1e-4  # the rates move the tyre
