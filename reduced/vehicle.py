@@ -12,6 +12,7 @@ is v_lower - v_upper and its effort (the compression force) pushes the two apart
 from __future__ import annotations
 
 import math
+import weakref
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 
@@ -249,6 +250,7 @@ class TrackRates:
         self._tracks = tuple(tracks.values())
         self._packed = _pack(self._tracks)
         self._cols: dict[tuple[str, ...], np.ndarray] = {}
+        self._last_grid: tuple[weakref.ref, int] | None = None
 
     def window(self, t: np.ndarray, names: tuple[str, ...]) -> tuple[int, np.ndarray, np.ndarray]:
         """Inputs ``names`` (columns) at times ``t`` (s) as (first, rows, rest): the values at ``t[first : first +
@@ -262,13 +264,24 @@ class TrackRates:
                 raise BondbenchError(f"road inputs lack {', '.join(missing)} (given: {given})")
             cols = self._cols[names] = np.array([names.index(n) if n in names else -1 for n in self.names])
         t = np.asarray(t, float)
-        first, rows, beyond = _track_window(t, *self._packed, cols, len(names))
+        first, rows, beyond = _track_window(t, self._grid(t), *self._packed, cols, len(names))
         if beyond >= 0:
             track = self._tracks[beyond]
             asked = float(np.max(track.speed * t - track.shift))
             raise BondbenchError(f"{self.names[beyond]}: the road profile is {track.knots[-1]:.1f} m long; "
                                  f"{asked:.1f} m asked")  # fmt: skip
         return first, rows, np.zeros(len(names))
+
+    def _grid(self, t: np.ndarray) -> int:
+        """:func:`_stage_grid` of ``t``, remembered for the last read-only ``t`` (a run plan's stage times, which
+        every run of the plan passes: they cannot change)."""
+        last = self._last_grid
+        if last is not None and last[0]() is t:
+            return last[1]
+        grid = _stage_grid(t)
+        if not t.flags.writeable:
+            self._last_grid = (weakref.ref(t), grid)
+        return grid
 
     def rows(self, t: np.ndarray, names: tuple[str, ...]) -> np.ndarray:
         """Inputs ``names`` (columns) at times ``t`` (s), one row a time (see :meth:`window`)."""
@@ -308,12 +321,12 @@ def _pack(tracks: tuple[Track, ...]) -> tuple:
 
 
 @njit(cache=True)
-def _track_window(t, kinds, params, knots, coefs, first, last, cols, nu):  # pragma: no cover - compiled
+def _track_window(t, grid, kinds, params, knots, coefs, first, last, cols, nu):  # pragma: no cover - compiled
     """Each track's rates at ``t`` in column ``cols[j]`` (none if -1) of ``nu`` columns, as (first, rows, beyond):
     the rows of ``t[first:]`` where a rate may be nonzero (zeros elsewhere) and the first track whose cubic ran
-    out at some time (-1: none). On RK4 stage times the step ends' rates and the Simpson-consistent midpoints."""
+    out at some time (-1: none). On RK4 stage times (``grid``: :func:`_stage_grid` of ``t``) the step ends' rates
+    and the Simpson-consistent midpoints."""
     n = t.shape[0]
-    grid = _stage_grid(t)
     nt = kinds.shape[0]
     lo, hi = np.zeros(nt, np.int64), np.full(nt, -1, np.int64)  # each track's step ends to evaluate
     if grid:
