@@ -144,3 +144,25 @@ def test_a_window_of_stage_rows_and_a_constant_row_elsewhere_run_as_every_row_bi
         np.testing.assert_array_equal(run.x, every.x)
         np.testing.assert_array_equal(run.u, every.u)
         assert np.abs(every.x[-1] - car.x_eq).max() > 1e-4  # the rates move the tyre
+
+
+def test_truck_poses_equal_each_bodys_own_formula_bitwise(run):
+    """The poses made in one block for every body equal, body by body, the qpos0 place lifted by the heave and
+    the roll-then-pitch quaternion (cos/sin of the half angles), computed here one body at a time."""
+    truck, tr = run
+    poses = truck.result(tr, DT).poses
+    assert list(poses) == list(truck.params.bodies)
+    state = {n: j for j, n in enumerate(truck.system.state_names)}
+    for name, body in truck.params.bodies.items():
+        expect = np.zeros((len(tr.t), 7))
+        expect[:, :3] = body.pos0
+        if name.startswith("tyre_"):
+            expect[:, 2] += tr.x[:, state[f"{name}.z"]]
+            expect[:, 3] = 1.0
+        else:
+            expect[:, 2] += tr.x[:, state[f"{name}.heave"]]
+            r, p = 0.5 * tr.x[:, state[f"{name}.roll"]], 0.5 * tr.x[:, state[f"{name}.pitch"]]
+            expect[:, 3:] = np.column_stack([np.cos(r) * np.cos(p), np.sin(r) * np.cos(p), np.cos(r) * np.sin(p),
+                                             np.sin(r) * np.sin(p)])  # fmt: skip
+        np.testing.assert_array_equal(poses[name], expect, err_msg=name)
+    assert np.abs(poses["cab"][:, 4]).max() > 1e-6  # the paper controller's run rolls the cab

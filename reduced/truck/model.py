@@ -226,29 +226,33 @@ class ReducedTruck:
         return self._cols
 
     def _poses(self, tr: Trajectory) -> dict[str, np.ndarray]:
-        poses = {}
-        n = len(tr.t)
-        for name, body in self.params.bodies.items():
-            pose = np.zeros((n, 7))
-            pose[:, :3] = body.pos0
-            if name in BODIES:
-                pose[:, 2] += tr.x[:, self._state[f"{name}.heave"]]
-                half_r = 0.5 * tr.x[:, self._state[f"{name}.roll"]]
-                half_p = 0.5 * tr.x[:, self._state[f"{name}.pitch"]]
-                cr, sr, cp, sp = np.cos(half_r), np.sin(half_r), np.cos(half_p), np.sin(half_p)
-                pose[:, 3:] = np.column_stack([cr * cp, sr * cp, cr * sp, sr * sp])  # roll (x) then pitch (y)
-            else:
-                pose[:, 2] += tr.x[:, self._state[f"{name}.z"]]
-                pose[:, 3] = 1.0
-            poses[name] = pose
-        return poses
+        """World poses [x y z qw qx qy qz] of every body at the samples of ``tr`` (one (n, 7) array a body, views of
+        one block): the qpos0 place lifted by the heave, the rigid bodies turned by roll (x) then pitch (y)."""
+        c = self._columns()
+        nb, nr, n = len(c.pose_bodies), len(BODIES), len(tr.t)
+        z = tr.x.T[c.heave_cols]
+        z += c.pos0[:, 2:]
+        half = 0.5 * tr.x.T[c.angle_cols]  # roll then pitch of each rigid body, one a row
+        cos, sin = np.cos(half), np.sin(half)
+        cr, cp, sr, sp = cos[:nr], cos[nr:], sin[:nr], sin[nr:]
+        quat = np.zeros((4, nb, n))
+        quat[0, nr:] = 1.0  # the tyres do not turn
+        np.multiply(cr, cp, out=quat[0, :nr])
+        np.multiply(sr, cp, out=quat[1, :nr])
+        np.multiply(cr, sp, out=quat[2, :nr])
+        np.multiply(sr, sp, out=quat[3, :nr])
+        shape = (nb, n)
+        block = np.stack([np.broadcast_to(c.pos0[:, :1], shape), np.broadcast_to(c.pos0[:, 1:2], shape), z, *quat],
+                         axis=-1)  # fmt: skip
+        return dict(zip(c.pose_bodies, block, strict=True))
 
 
 @dataclass(frozen=True)
 class _Columns:
     """The signals of :meth:`ReducedTruck.result` by kind, with the trajectory columns they come from: body states
     (``x``), deflections (``y``, less their static values ``defl_eq``, a column vector), forces (``y``), body
-    accelerations (momentum derivatives over ``inertia``, a column vector); ``signals``: SIGNALS' names."""
+    accelerations (momentum derivatives over ``inertia``, a column vector); ``signals``: SIGNALS' names; the
+    columns of the bodies' poses."""
 
     states: tuple[str, ...]
     state_cols: np.ndarray
@@ -261,6 +265,10 @@ class _Columns:
     momentum_cols: np.ndarray
     inertia: np.ndarray
     signals: tuple[str, ...]
+    pose_bodies: tuple[str, ...]  # the rigid bodies (BODIES' order), then the others
+    pos0: np.ndarray  # their qpos0 places, (bodies, 3)
+    heave_cols: np.ndarray  # their heave (rigid) or z (tyres) states
+    angle_cols: np.ndarray  # the rigid bodies' roll states, then their pitch states
 
     @classmethod
     def of(cls, truck: ReducedTruck) -> _Columns:
@@ -272,6 +280,7 @@ class _Columns:
                   for key, sub in (("susp_force", "susp"), ("tyre_load", "contact"))]  # fmt: skip
         inertia = {"heave": "mass", "roll": "jx", "pitch": "jy"}
         defl_cols = np.array([j for _, j in defls])
+        poses = (*BODIES, *(b for b in truck.params.bodies if b not in BODIES))
         return cls(
             tuple(f"{b}_{dof}" for b, dof in bodies),
             np.array([state[f"{b}.{dof}"] for b, dof in bodies]),
@@ -284,6 +293,10 @@ class _Columns:
             np.array([state[f"{b}.{MOMENTA[dof]}"] for b, dof in bodies]),
             np.array([[getattr(truck.params.bodies[b], inertia[dof])] for b, dof in bodies]),
             tuple(names_of(SIGNALS)),
+            poses,
+            np.array([truck.params.bodies[b].pos0 for b in poses], dtype=float),
+            np.array([state[f"{b}.heave" if b in BODIES else f"{b}.z"] for b in poses]),
+            np.array([state[f"{b}.{dof}"] for dof in ("roll", "pitch") for b in BODIES]),
         )
 
 
