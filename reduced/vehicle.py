@@ -1,7 +1,8 @@
 """Vehicle sub-models (bond graphs with named ports) for vertical dynamics, built on the bond-graph core.
 
 A library beside the core, not part of it: the core knows no machine, these fragments know bodies, springs and
-tyres.
+tyres; and roads as data (:class:`Track`), whose rates under the tyres one compiled pass makes for the core's loop
+(:class:`TrackRates`).
 
 Ports of bodies are 1-junctions carrying the upward velocity of a point: a bond *into* a port delivers power
 to the body, so its effort is an upward force on it. Springs and dampers are positive in compression: connect
@@ -249,20 +250,22 @@ class TrackRates:
         self.zeros = tuple(zeros)
         self._tracks = tuple(tracks.values())
         self._packed = _pack(self._tracks)
-        self._cols: dict[tuple[str, ...], np.ndarray] = {}
+        self._cols: dict[tuple[str, ...], tuple[np.ndarray, np.ndarray]] = {}  # columns and zero row by names
         self._last_grid: tuple[weakref.ref, int] | None = None
 
     def window(self, t: np.ndarray, names: tuple[str, ...]) -> tuple[int, np.ndarray, np.ndarray]:
         """Inputs ``names`` (columns) at times ``t`` (s) as (first, rows, rest): the values at ``t[first : first +
         len(rows)]`` one a row, at every other time the row ``rest`` (zeros). A name neither a track nor zero, or a
         time beyond a cubic road's end, is an error."""
-        cols = self._cols.get(names)
-        if cols is None:
+        columns = self._cols.get(names)
+        if columns is None:
             missing = [n for n in names if n not in self.names and n not in self.zeros]
             if missing:
                 given = sorted(self.names + self.zeros)
                 raise BondbenchError(f"road inputs lack {', '.join(missing)} (given: {given})")
-            cols = self._cols[names] = np.array([names.index(n) if n in names else -1 for n in self.names])
+            cols = np.array([names.index(n) if n in names else -1 for n in self.names])
+            columns = self._cols[names] = (cols, np.zeros(len(names)))  # the loop only reads the zero row
+        cols, rest = columns
         t = np.asarray(t, float)
         first, rows, beyond = _track_window(t, self._grid(t), *self._packed, cols, len(names))
         if beyond >= 0:
@@ -270,7 +273,7 @@ class TrackRates:
             asked = float(np.max(track.speed * t - track.shift))
             raise BondbenchError(f"{self.names[beyond]}: the road profile is {track.knots[-1]:.1f} m long; "
                                  f"{asked:.1f} m asked")  # fmt: skip
-        return first, rows, np.zeros(len(names))
+        return first, rows, rest
 
     def _grid(self, t: np.ndarray) -> int:
         """:func:`_stage_grid` of ``t``, remembered for the last read-only ``t`` (a run plan's stage times, which

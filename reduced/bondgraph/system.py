@@ -543,9 +543,9 @@ class System:
             u = self.sample_inputs(inputs, t, driven)
             return 0, u, u[0] if len(u) else np.zeros(len(self.inputs))
         first, rows, rest = window(t, self.inputs)
-        for block, at in ((rows, t[first:]), (rest[None], t[:1])):
-            if not np.isfinite(block.sum()):
-                _check_finite(self, block, at)
+        if not np.isfinite(rows.sum() + rest.sum()):  # one test of both (see sample_inputs)
+            _check_finite(self, rows, t[first:])
+            _check_finite(self, rest[None], t[:1])
         return first, rows, rest
 
     def simulate(
