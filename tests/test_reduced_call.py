@@ -108,3 +108,61 @@ def test_run_reduced_imports_no_plotting_table_or_bench_module(tmp_path):
     )
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300, check=True)
     assert proc.stdout.splitlines()[-1] == "loaded:", proc.stdout
+
+
+class _Windowed:
+    """A road rate given as a window of stage rows (from stage row ``first``) and a constant row elsewhere."""
+
+    def __init__(self, values, first: int, stop: int) -> None:
+        self.values, self.first, self.stop = values, first, stop
+
+    def window(self, t, names):
+        u = np.column_stack([self.values(t)[n] for n in names])
+        return self.first, np.ascontiguousarray(u[self.first : self.stop]), u[0].copy()
+
+
+def test_a_window_of_stage_rows_and_a_constant_row_elsewhere_run_as_every_row_bitwise():
+    """The core loop reads stage rows first .. stop - 1 from the window and the constant row at the other times:
+    the same run as the input function sampled at every stage time (odd and even bounds; an empty window)."""
+    from bondbench.compare.quarter_car import runs as qc_runs
+
+    car = qc_runs.reduced_model()
+    system = car.system
+    level = 0.02  # m/s: the rate outside the window (the constant row)
+
+    def bump(t):
+        inside = (t >= 0.1) & (t <= 0.25)
+        return {n: np.where(inside, np.sin(40 * t), level) if n == "road_rate" else np.zeros_like(t)
+                for n in system.inputs}  # fmt: skip
+
+    def flat(t):
+        return {n: np.full_like(t, level if n == "road_rate" else 0.0) for n in system.inputs}
+
+    for values, first, stop in ((bump, 400, 1001), (bump, 399, 1002), (flat, 0, 0)):
+        every = system.simulate(car.x_eq, values, duration=0.4, dt=DT, sample_rate=1000.0)
+        run = system.simulate(car.x_eq, _Windowed(values, first, stop), duration=0.4, dt=DT, sample_rate=1000.0)
+        np.testing.assert_array_equal(run.x, every.x)
+        np.testing.assert_array_equal(run.u, every.u)
+        assert np.abs(every.x[-1] - car.x_eq).max() > 1e-4  # the rates move the tyre
+
+
+def test_truck_poses_equal_each_bodys_own_formula_bitwise(run):
+    """The poses made in one block for every body equal, body by body, the qpos0 place lifted by the heave and
+    the roll-then-pitch quaternion (cos/sin of the half angles), computed here one body at a time."""
+    truck, tr = run
+    poses = truck.result(tr, DT).poses
+    assert list(poses) == list(truck.params.bodies)
+    state = {n: j for j, n in enumerate(truck.system.state_names)}
+    for name, body in truck.params.bodies.items():
+        expect = np.zeros((len(tr.t), 7))
+        expect[:, :3] = body.pos0
+        if name.startswith("tyre_"):
+            expect[:, 2] += tr.x[:, state[f"{name}.z"]]
+            expect[:, 3] = 1.0
+        else:
+            expect[:, 2] += tr.x[:, state[f"{name}.heave"]]
+            r, p = 0.5 * tr.x[:, state[f"{name}.roll"]], 0.5 * tr.x[:, state[f"{name}.pitch"]]
+            expect[:, 3:] = np.column_stack([np.cos(r) * np.cos(p), np.sin(r) * np.cos(p), np.cos(r) * np.sin(p),
+                                             np.sin(r) * np.sin(p)])  # fmt: skip
+        np.testing.assert_array_equal(poses[name], expect, err_msg=name)
+    assert np.abs(poses["cab"][:, 4]).max() > 1e-6  # the paper controller's run rolls the cab

@@ -19,7 +19,7 @@ from bondbench.mjcf.quarter_car.names import INPUTS, SIGNALS
 from bondbench.mjcf.results import RunStats, SimResult, Sink
 
 from ..bondgraph import BondGraph, System, Trajectory
-from ..vehicle import rk4_road_rates
+from ..vehicle import RoadInputs, rk4_road_rates
 from .params import QuarterCarParams
 
 DT = 0.5e-3  # s: RK4 step; the fastest pole (wheel hop, about 74 1/s) needs dt < 2.7/74 = 36 ms
@@ -90,9 +90,11 @@ class ReducedQuarterCar:
 
     def system_inputs(self, inputs):
         """The bond graph's inputs from the scenario's ``road`` and ``road_rate``: ``road_rate`` (m/s) and the
-        actuator's ctrl (zero)."""
-
+        actuator's ctrl (zero). A road given as data (a :class:`RoadInputs`) is evaluated in one compiled pass
+        (``TrackRates``, the same numbers)."""
         actuator = self.params.actuator
+        if isinstance(inputs, RoadInputs):
+            return inputs.rates(("road_rate",), (actuator.name,) if actuator is not None else ())
 
         def roads(times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             given = evaluate_inputs(inputs, times, INPUTS, "reduced quarter_car")
