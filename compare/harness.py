@@ -49,7 +49,8 @@ def run(
     ``setting`` overrides the full model's integrator/timestep; ``mjcf`` replaces the built-in model of a
     machine whose contract can be checked (a scene following ``mjcf/<machine>/README.md``). Speed follows
     :mod:`.timing`: each model's whole ``simulate`` call runs once untimed (compiles, first-call figure), then
-    ``repeat`` times interleaved with the other model's; the first call's result is the one compared and logged.
+    ``repeat`` times interleaved with the other model's, without poses (they are for the 3D view, made only when
+    asked for); the first call's result, with its poses, is the one compared and logged.
     ``reduced`` picks the reduced model's variant (None: the machine's default; ignored without variants).
 
     The log is opened before the models run: metadata and inputs first, then each model's signals and ``/tf``
@@ -64,16 +65,17 @@ def run(
         setting = replace(setting or Setting(), reduced=machine.variant(reduced or (setting and setting.reduced)))
     chosen = [name for name in MODELS if name in models]
 
-    def call(name: str, sink: Sink | None = None) -> Callable[[], tuple[SimResult, Counts]]:
-        return lambda: machine.simulate(scenario, name, mjcf, setting, sink=sink)
+    def call(name: str, sink: Sink | None = None, poses: bool = True) -> Callable[[], tuple[SimResult, Counts]]:
+        return lambda: machine.simulate(scenario, name, mjcf, setting, sink=sink, poses=poses)
 
     with contextlib.ExitStack() as stack:
         writer = stack.enter_context(_open_log(scenario, mjcf, Path(log))) if log is not None else None
-        first = {}
+        first = {name: (call(name), lambda: 0.0) for name in chosen}  # the result kept, with its poses
         for name in chosen if writer else ():
             stream = writer.stream(name)
             first[name] = (stream.whole(call(name, stream)), stream.seconds)
-        measured = measure({name: call(name) for name in chosen}, repeat, lambda r: r[0].stats.wall_time_s, first)
+        timed = {name: call(name, poses=False) for name in chosen}  # poses are for the 3D view: not timed
+        measured = measure(timed, repeat, lambda r: r[0].stats.wall_time_s, first)
         for err in measured.failed.values():  # a diverged model: its error, as simulate itself raises it
             raise err
         results = {name: r for name, (r, _) in measured.results.items()}
