@@ -55,8 +55,8 @@ def nan_truck(monkeypatch):
     """The truck's adapter with a reduced model whose pitch turns NaN half-way (a diverged run)."""
     truck = get("truck")
 
-    def simulate(scenario, model, mjcf=None, setting=None, sink=None):
-        res, counts = truck.simulate(scenario, model, mjcf, setting)
+    def simulate(scenario, model, mjcf=None, setting=None, sink=None, poses=True):
+        res, counts = truck.simulate(scenario, model, mjcf, setting, poses=poses)
         if model == "reduced":
             res.signals["base_pitch"] = np.where(res.t > scenario.duration / 2, np.nan, res.signals["base_pitch"])
         if sink is not None:
