@@ -149,7 +149,8 @@ def test_reduced_model_that_diverges_stops_with_the_state_and_time(tmp_path, bad
     def drive(t):
         return {n: np.minimum(t, 1.0) if n == "speed" else np.zeros_like(t) for n in LOADER_INPUTS}
 
-    with pytest.raises(SimulationError, match=r"reduced loader: state '[\w.]+' became (nan|inf|-inf) at t = \d"):
+    error = r"reduced loader: state '[\w.]+' became (nan|inf|-inf) at t = \d[^(]* s \(RK4 step \d+, dt = "
+    with pytest.raises(SimulationError, match=error):
         reduced.simulate(drive, 3.0)
 
 

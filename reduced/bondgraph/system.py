@@ -607,8 +607,9 @@ class System:
         if status < 0:
             return xs, ys, None
         j = int(np.flatnonzero(~np.isfinite(bad))[0])
+        step = status + round(t0 / dt)  # counted from t = 0, as simulate counts them
         error = SimulationError(f"{self.name}: state '{self.state_names[j]}' became {bad[j]} at "
-                                f"t = {t0 + status * dt:.6g} s (dt = {dt:g} s)")  # fmt: skip
+                                f"t = {t0 + status * dt:.6g} s (RK4 step {step}, dt = {dt:g} s)")  # fmt: skip
         error.samples = (status - 1) // sample_every + 1
         return xs, ys, error
 
