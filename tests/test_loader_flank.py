@@ -28,7 +28,8 @@ def crossing():
     grid: dict = {}
 
     def stage_inputs(t):
-        return model._stage_inputs(evaluate_inputs(runs.inputs(scenario), t, INPUTS, "test"), 0.5 * dt, grid)
+        rows = model._stage_rows(evaluate_inputs(runs.inputs(scenario), t, INPUTS, "test"), 0.5 * dt, grid)
+        return dict(zip(model.system.inputs, rows.T, strict=True))
 
     run = model.system.simulate(model.x_eq, stage_inputs, scenario.duration, dt, scenario.sample_rate)
     every = 2 * steps_per(1.0 / scenario.sample_rate, dt, "test")
@@ -56,7 +57,7 @@ def crossing():
         "tyre_effort": effort[:, out],
         "slope": slope(0.0),
         "near": (slope(-0.01), slope(0.01)),
-        "speed": pick(grid["axle_speed"]["rear"]),
+        "speed": pick(grid["speed"]),  # the rear axle's: the path's
         "flat": np.all(
             [
                 effective_road(model.profiles, *(pick(a) for a in grid["track"].wheels[w]), radius, 0.0) == 0

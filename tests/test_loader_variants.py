@@ -6,6 +6,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
+from test_loader_step_pipeline import _principal
 
 from bondbench.compare.cli import build_parser
 from bondbench.compare.loader import runs
@@ -13,10 +14,9 @@ from bondbench.compare.machine import Setting
 from bondbench.compare.registry import builtin, get
 from bondbench.mjcf import model_path
 from bondbench.mjcf.errors import BondbenchError
+from bondbench.mjcf.loader.names import INPUTS
+from bondbench.mjcf.names import evaluate_inputs
 from bondbench.reduced.loader import VARIANTS, ExtendedLoader, ReducedLoader
-from bondbench.reduced.loader.extended import _principal
-from bondbench.reduced.loader.operator import kinematics
-from bondbench.reduced.loader.steering import path
 
 
 @pytest.fixture(scope="module")
@@ -137,7 +137,8 @@ def test_extended_inertia_is_the_mjcf_tensor_of_the_articulated_machine(extended
         rot, r = d.ximat[b].reshape(3, 3), d.xipos[b] - com
         tensor += rot @ np.diag(m.body_inertia[b]) @ rot.T + m.body_mass[b] * (r @ r * np.eye(3) - np.outer(r, r))
     link, held = extended._rest(extended.params)
-    props = extended._mass_properties(extended.params, np.array([artic]), link, held)
+    rows = extended._mass_rows(extended.params, np.array([artic]), link, held)
+    props = {"com": rows[1:4].T, "jx": rows[4], "jy": rows[5], "jz": rows[6], "jxy": rows[7]}
     np.testing.assert_allclose(props["com"][0], com - com0, atol=1e-5)  # the linkage solved, not read: ~2e-6 m
     axle = extended.params.axle.inertia
     assert props["jx"][0] + axle == pytest.approx(tensor[0, 0], rel=1e-5)
@@ -145,7 +146,7 @@ def test_extended_inertia_is_the_mjcf_tensor_of_the_articulated_machine(extended
     assert props["jz"][0] == pytest.approx(tensor[2, 2], rel=1e-5)
     assert props["jxy"][0] == pytest.approx(tensor[0, 1], rel=1e-5)
     assert tensor[0, 1] ** 2 > 0.1 * tensor[0, 0] * tensor[1, 1]  # the coupling the principal axes carry
-    moduli = _principal(props["jx"], props["jxy"], props["jy"], extended._home)
+    moduli = _principal(props["jx"], props["jxy"], props["jy"], extended._home)  # the kernel's (its reference)
     t = np.array([[moduli[f"tilt_{a}_{b}"][0] for b in ("wx", "wy")] for a in ("wx", "wy")])
     inv = np.linalg.inv(t)
     seen = inv.T @ np.diag([extended._home["jx"], extended._home["jy"]]) @ inv
@@ -158,18 +159,17 @@ def test_extended_front_axle_speed_is_the_paths(extended):
     scenario = builtin()["loader_steer_rolling"]
     loader, h = extended, 0.005
     t = np.arange(0.0, 8.0, h)
-    u = runs.inputs(scenario)(t)
-    cmd = kinematics(loader.params, u, h)
-    grid: dict = {"turning": loader._turning(cmd, h, None)}
-    speed = loader._travel_speed(loader.travel_ratio * u["speed"], cmd, h, grid)
-    track = path(loader.params, speed, cmd.artic, grid["turning"], h)
+    grid: dict = {}
+    rows = loader._stage_rows(evaluate_inputs(runs.inputs(scenario), t, INPUTS, "test"), h, grid)
+    cmd, speed, track = grid["cmd"], grid["speed"], grid["track"]
+    front = rows[:, loader.system.inputs.index("axle_speed_front")]
     fx, fy = ((track.wheels["fl"][k] + track.wheels["fr"][k]) / 2 for k in (0, 1))
     heading = track.yaw + cmd.artic
     along = np.gradient(fx, h) * np.cos(heading) + np.gradient(fy, h) * np.sin(heading)
     steering = (t > 1.5) & (t < 3.5)  # the articulation ramps at the pump's rate
-    slowed = speed[steering] - grid["axle_speed"]["front"][steering]
+    slowed = speed[steering] - front[steering]
     assert slowed.min() > 0.005 and slowed.max() > 0.05  # m/s: the front axle runs behind the rear one
-    np.testing.assert_allclose(grid["axle_speed"]["front"][steering], along[steering], atol=2e-3)
+    np.testing.assert_allclose(front[steering], along[steering], atol=2e-3)
 
 
 def test_extended_steady_turn_ground_forces_are_the_centripetal_force(extended, monkeypatch):
@@ -203,8 +203,8 @@ def test_extended_steady_turn_ground_forces_are_the_centripetal_force(extended, 
     # the turn's centre, from the rear axle's centre O on its axle line: distance (lf + lr cos) / sin
     centre = np.array([0.0, (p.lf + p.lr * c) / s])
     link, held = extended._rest(p)
-    props = extended._mass_properties(p, np.array([alpha]), link, held)
-    com = props["com"][0, :2] - (np.array(p.rear_frame_origin[:2]) - np.array(p.com[:2]))  # from O
-    expected = props["mass"][0] * omega**2 * (centre - com)
+    props = extended._mass_rows(p, np.array([alpha]), link, held)
+    com = props[1:3, 0] - (np.array(p.rear_frame_origin[:2]) - np.array(p.com[:2]))  # from O
+    expected = props[0, 0] * omega**2 * (centre - com)
     np.testing.assert_allclose(force, expected, rtol=0, atol=0.01 * np.linalg.norm(expected))  # 0.4 % measured
     assert np.linalg.norm(expected) > 1e4  # N: a real centripetal load at 2 m/s

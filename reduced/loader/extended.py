@@ -24,7 +24,7 @@ Against the ``paper`` variant (:mod:`.graph`, seed 000 as published) it adds, ev
   part's acceleration along the articulated path, its centripetal part included, :func:`.loads.planar_loads`)
   act at the centre of mass, so their roll, pitch and yaw moments arise at the ground, where the tyres react them.
 * **the drive line's lag on the path**: the path's speed follows the drives' commands, axle by axle, through the
-  machine's and its wheels' spin inertia (:meth:`ExtendedLoader._travel_speed`): articulating slows the front
+  machine's and its wheels' spin inertia (:func:`.pipeline.drives`): articulating slows the front
   axle against its drive; each axle's restraint takes its speed on the path less its command, so the drives'
   forces act at the ground.
 * **the tyres' vertical forces under the treads**: roll moves each contact across by the centre of mass's height
@@ -38,7 +38,7 @@ Against the ``paper`` variant (:mod:`.graph`, seed 000 as published) it adds, ev
   take the static loads' part (:meth:`ExtendedLoader._flank_force`), so delta stays small.
 * **the rear frame's pose from the wheel centres' heights**: heave, roll, pitch and the axle's roll follow from
   the four hub heights through the articulation hinge and the axle pivot, as the full model's joints make them
-  (:meth:`ExtendedLoader._hub_pose`), not from the integrals of the chassis rates (no pose once the levers move).
+  (:func:`.pipeline.hub_pose`), not from the integrals of the chassis rates (no pose once the levers move).
 * the centre of mass moving in the frame as the implement moves: its vertical rate (smooth part) enters every
   tyre's relative velocity; the implement's and payload's accelerations relative to the frame enter as d'Alembert
   forces and moments about the centre of mass.
@@ -67,19 +67,16 @@ from bondbench.mjcf.names import WHEELS
 from ..bondgraph import BondGraph
 from ..vehicle import tyre
 from .graph import AXLE_DAMPING, AXLE_LAW
-from .linkage import POSE
-from .loads import backward, mass_properties, planar_loads
 from .loads import lag as _lag
+from .loads import mass_properties
 from .model import RIGID_CONTACT, ReducedLoader
-from .operator import Kinematics, Start
 from .params import LoaderParams, _inertia_about, _Parts, _subtree
-from .pipeline import Pipeline, hub_pose, tilt_height
+from .pipeline import TURNS, Pipeline, hub_pose, parts
 from .steering import path, road
 
 TYRE_JOINT = "tyre_{axis}_{wheel}"  # the full model's tyre springs along the hub's axes (slide, stiffness/damping)
 AXES = ("v", "u", "s", "wx", "wy", "wz")  # chassis junctions: heave, surge, sway, roll, pitch, yaw
 TILT = ("wx", "wy")  # roll and pitch: coupled through the product of inertia
-TURNS = np.array([0, 1, 1, 1], np.int64)  # the rigid parts (rear group, front group, implement, payload): front half?
 LATERAL = ("front", "rear")  # the axles' lateral restraints: the tyres' lateral springs, at ground level
 # the chassis rates that move each restraint's ground point through a modulated lever (inputs <way>_<axle>_<axis>);
 # the rear ones also move with the sway and the surge directly, and the lateral one with the axle's roll
@@ -383,26 +380,6 @@ def build_extended_graph(p: LoaderParams, mm: MassModel, home: dict[str, float],
     return g
 
 
-def front_ratio(p: LoaderParams, artic: np.ndarray) -> np.ndarray:
-    """The front axle centre's speed over the rear one's in a steady turn at articulation ``artic`` (rad):
-    (lr + lf cos alpha) / (lf + lr cos alpha), as the full model's drives take it."""
-    return (p.lr + p.lf * np.cos(artic)) / (p.lf + p.lr * np.cos(artic))
-
-
-def _principal(jx: np.ndarray, jxy: np.ndarray, jy: np.ndarray, home: dict[str, float]) -> dict[str, np.ndarray]:
-    """The roll-pitch inertia [[jx, jxy], [jxy, jy]] (kg m^2) as the graph takes it: axes 1 and 2 turned by theta
-    (tan 2 theta = 2 jxy / (jx - jy), axis 1 the one nearer roll) with inertias I1, I2, on I elements of the home
-    pose's ``jx``, ``jy`` (where jxy = 0): chassis (wx, wy) = R(theta) diag(k1, k2) (core.wx, core.wy), k_i =
-    sqrt(I_i home / I_i), so that the chassis sees R diag(I1, I2) R^T, the tensor."""
-    with np.errstate(divide="ignore", invalid="ignore"):  # jx = jy: 45 degrees, or none without a product
-        theta = np.where(jxy == 0.0, 0.0, 0.5 * np.arctan(2.0 * jxy / (jx - jy)))
-    c, s = np.cos(theta), np.sin(theta)
-    i1 = c * c * jx + 2.0 * s * c * jxy + s * s * jy
-    i2 = s * s * jx - 2.0 * s * c * jxy + c * c * jy
-    k1, k2 = np.sqrt(home["jx"] / i1), np.sqrt(home["jy"] / i2)
-    return {"tilt_wx_wx": c * k1, "tilt_wx_wy": -s * k2, "tilt_wy_wx": s * k1, "tilt_wy_wy": c * k2}
-
-
 class ExtendedLoader(ReducedLoader):
     """The ``extended`` variant: pose-dependent mass properties, articulation about the hinge, a surge
     restrained at ground level (see the module's docstring). Same inputs and signals as seed 000's."""
@@ -416,19 +393,19 @@ class ExtendedLoader(ReducedLoader):
         self._inertias = np.ascontiguousarray(
             [mm.rear.inertia, mm.front.inertia, mm.implement_inertia, mm.payload_inertia]
         )
-        zero = np.zeros(1)
-        self._home = {k: float(v[0]) for k, v in self._mass_properties(params, zero, *self._rest(params)).items()
-                      if k in ("mass", "jx", "jy", "jz")}  # fmt: skip
+        link, held = self._rest(params)
+        home = self._mass_rows(params, np.zeros(1), link, held)
+        self._home = {k: float(home[j, 0]) for j, k in ((0, "mass"), (4, "jx"), (5, "jy"), (6, "jz"))}
         origin = np.array(params.rear_frame_origin)  # the axle pivot, the rear frame's origin (m, world, qpos0)
         com = np.array(params.com)
         geometry = {w: (ax + com[0] - origin[0], ay + com[1] - origin[1], params.wheel_z[w] - origin[2])
                     for w, (ax, ay) in params.anchors.items()}  # fmt: skip
         geometry["pin"] = (self.mass_model.pin[0] + com[0] - origin[0], self.mass_model.pin[1] + com[1] - origin[1])
         self._hub_geometry = geometry
-        self._hub_cache: tuple | None = None  # the last (artic, hubs, pose) of :meth:`_hub_pose`
         self._pipeline: Pipeline | None = None  # the compiled stage-input pipeline, once used
         super().__init__(params, bumps)
-        self._hub_rest = tuple(float(v[0]) for v in self._hub_pose(np.zeros(1), dict.fromkeys(WHEELS, 0.0)))
+        self._pipeline = None
+        self._hub_rest = tuple(float(v[0]) for v in self._solve_hub_pose(np.zeros(1), dict.fromkeys(WHEELS, 0.0)))
 
     @classmethod
     def from_mjcf(cls, path=None, bumps=()) -> ExtendedLoader:
@@ -438,6 +415,19 @@ class ExtendedLoader(ReducedLoader):
     def _graph(self):
         return build_extended_graph(self.params, self.mass_model, self._home, flanks=bool(len(self.profiles.x)))
 
+    def _mass_rows(self, p: LoaderParams, artic: np.ndarray, link: np.ndarray, held: np.ndarray) -> np.ndarray:
+        """The rows of :func:`.loads.mass_properties` on a grid (mass kg, centre of mass m from the home one, the
+        inertias kg m^2, per part its centre and own yaw inertia) at articulation ``artic`` (rad) with the linkage
+        rows ``link`` and the payload ``held``: the parts of :func:`.pipeline.parts`."""
+        mm, n = self.mass_model, len(artic)
+        points, masses, rows = np.empty((4, 3, n)), np.empty((4, n)), np.empty((24, n))
+        parts(np.ascontiguousarray(link, float), p.payload_mass * held.astype(float), *p.front_origin,
+              p.linkage.boom_mass + p.linkage.bucket_mass, np.array([mm.rear.com, mm.front.com], float),
+              np.array([mm.rear.mass, mm.front.mass], float), points, masses)  # fmt: skip
+        mass_properties(np.ascontiguousarray(artic, float), points, TURNS, masses, self._inertias, mm.pin[0], mm.pin[1],
+                        p.axle.inertia, rows)  # fmt: skip
+        return rows
+
     @staticmethod
     def _rest(p: LoaderParams) -> tuple[np.ndarray, np.ndarray]:
         """The home pose's linkage rows (POSE then RATES) and the payload held, one sample."""
@@ -445,120 +435,39 @@ class ExtendedLoader(ReducedLoader):
         link = lk.solve_with_rates(np.array([lk.lift_length0]), np.array([lk.tilt_length0]))
         return link, np.ones(1, bool)
 
-    def _mass_properties(self, p: LoaderParams, artic: np.ndarray, link: np.ndarray, held: np.ndarray) -> dict:
-        """On the grid: total ``mass`` (kg), centre of mass ``com`` (n, 3; m from the home centre of mass,
-        rear-frame axes), ``jx`` (about the centre of mass, less the axle's), ``jy``, ``jz`` and the product ``jxy``
-        (the tensor's xy element, kg m^2), the points ``implement`` and ``payload`` (n, 3), the payload's mass held
-        (kg), ``rows``: those of :func:`.loads.mass_properties` (per rigid part, rear group, front group, implement
-        and payload: its centre and own yaw inertia), and ``masses``: the parts' masses (parts, n, kg)."""
-        mm, n = self.mass_model, len(artic)
-        front = np.array(p.front_origin)
-        points = np.empty((4, 3, n))
-        for j, centre in enumerate((mm.rear.com, mm.front.com)):
-            points[j] = np.asarray(centre)[:, None]
-        for j, (kx, kz) in ((2, ("implement_x", "implement_z")), (3, ("load_x", "load_z"))):
-            points[j, 0], points[j, 1], points[j, 2] = (
-                front[0] + link[POSE.index(kx)],
-                front[1],
-                front[2] + link[POSE.index(kz)],
-            )
-        m_p = p.payload_mass * held.astype(float)
-        masses = np.empty((4, n))
-        masses[0], masses[1], masses[2], masses[3] = (
-            mm.rear.mass,
-            mm.front.mass,
-            p.linkage.boom_mass + p.linkage.bucket_mass,
-            m_p,
-        )
-        rows = np.empty((8 + 4 * 4, n))
-        mass_properties(np.ascontiguousarray(artic, float), points, TURNS, masses, self._inertias, mm.pin[0], mm.pin[1],
-                        p.axle.inertia, rows)  # fmt: skip
-        return {
-            "mass": rows[0],
-            "com": rows[1:4].T,
-            "jx": rows[4],
-            "jy": rows[5],
-            "jz": rows[6],
-            "jxy": rows[7],
-            "implement": rows[16:19].T,
-            "payload": rows[20:23].T,
-            "m_p": m_p,
-            "rows": rows,
-            "masses": masses,
-        }
-
     def _home_inputs(self) -> dict[str, float]:
         lk = self.params.linkage
-        zero = np.zeros(1)
-        cmd = Kinematics(zero, np.array([lk.lift_length0]), np.array([lk.tilt_length0]), np.ones(1, bool))
-        link, _, _ = self._linkage(cmd.lift_length, cmd.tilt_length, cmd.held)
-        grid: dict = {"artic_rate": zero}
-        values = self._extended_inputs(cmd, link, zero, {w: zero for w in WHEELS}, 1.0, grid)
-        self._com_home = grid["com"][0].copy()  # the centre of mass at equilibrium, payload held as loaded
-        return {k: float(v[0]) for k, v in values.items()}
+        link, _, _ = self._linkage(np.array([lk.lift_length0]), np.array([lk.tilt_length0]), np.ones(1, bool))
+        self._pipeline = Pipeline(self)  # made again once the equilibrium (and the travel ratio) is known
+        return self._pipeline.home(link)
 
-    def _travel_speed(self, commanded: np.ndarray, cmd: Kinematics, h: float, grid: dict) -> np.ndarray:
-        """The path's speed V (m/s, the rear axle's centre) as the velocity-servo drives give it. Each axle's drive
-        line is a damper c_a at its contacts (:func:`drive_damping`) pulling the axle's speed along its heading to
-        the command, and its wheels' spin damping a damper b_a pulling it to rest (:func:`wheel_spin`): the rear
-        axle's command is ``commanded`` V_c, the front one's V_c f(alpha_r) (the full model's drive law, f the
-        front axle's speed ratio of :func:`front_ratio`, alpha_r the steering request). On the path the front axle
-        runs at V f(alpha) - e, e = lr lf sin(alpha) alpha' / (lr cos(alpha) + lf) (articulating slows it), so the
-        machine's mass M (payload while held) and its wheels' spin inertia J (as a mass at the contacts) follow
-        (M + J) dV/dt = c_r V_c - (c_r + b_r) V + f (c_f V_c f(alpha_r) - (c_f + b_f) (V f - e)) (+ the bump
-        flanks' force): a lag of (M + J) / (c_r + b_r + (c_f + b_f) f^2), 0.31 s loaded in the built-in MJCF. What
-        each axle's dampers then still pull, its speed on the path less c_a / (c_a + b_a) of its command, enters its
-        fore-aft restraint (``drive_slip_<axle>``), so the drives' forces act at the ground, axle by axle."""
-        p, mm = self.params, self.mass_model
-        cr, cf = (mm.drive_damping[a] for a in ("rear", "front"))
-        br, bf = (mm.spin[a][1] for a in ("rear", "front"))
-        grid["artic_rate"] = rate = self._artic_rate(cmd, grid)
-        request = cmd.artic + p.drives.steer_lag * rate if cmd.request is None else cmd.request
-        ratio, ratio_cmd = front_ratio(p, cmd.artic), front_ratio(p, request)
-        slow = p.lr * p.lf * np.sin(cmd.artic) * rate / (p.lr * np.cos(cmd.artic) + p.lf)
-        commanded = np.ascontiguousarray(commanded, float)
-        c = cr + br + (cf + bf) * ratio**2
-        # a step interface's stretch starts where the last one's values were: the speed (each pass's, on bumps),
-        # and each pass's path and road (grid["passes"] keeps them)
-        start = grid.get("start") or {}
-        if not np.all(c > 0):
-            speed = commanded
-        else:
-            target = (cr * commanded + ratio * (cf * commanded * ratio_cmd + (cf + bf) * slow)) / c
-            tau = (self._home["mass"] - p.payload_mass * (~cmd.held) + sum(j for j, _ in mm.spin.values())) / c
-            passes = start.get("passes") or ({}, {})
-            speed = _lag(target, tau, h, start.get("first_speed", start.get("speed", math.nan)))
-            grid["speed_rate"] = (target - speed) / tau
-            if len(self.profiles.x):  # on bumps: the flanks' fore-aft force slows the path (two fixed-point passes)
-                grid["first_speed"], grid["passes"] = speed, []
-                for before in passes:
-                    track = path(p, speed, cmd.artic, grid["turning"], h, before.get("path"))
-                    wheels, height = self._flank_force(track, speed, h, before.get("road"))
-                    flank = sum(wheels.values())
-                    speed = _lag(target + flank / c, tau, h, before.get("speed", math.nan))
-                    grid["speed_rate"] = (target + flank / c - speed) / tau
-                    grid["passes"].append({"track": track, "height": height, "speed": speed})
-        grid["axle_speed"] = {"rear": speed, "front": speed * ratio - slow}
-        share = {a: mm.drive_damping[a] / (mm.drive_damping[a] + mm.spin[a][1]) for a in LATERAL}
-        grid["drive_slip"] = {axle: grid["axle_speed"][axle] - commanded * scale * share[axle]
-                              for axle, scale in (("rear", 1.0), ("front", ratio_cmd))}  # fmt: skip
-        return speed
-
-    def _artic_rate(self, cmd: Kinematics, grid: dict) -> np.ndarray:
-        """The articulation's rate (rad/s) on the grid: the steering drive's first-order lag tau pulls it toward the
-        request at (request - alpha) / tau (each stage's rate from that stage alone); the path's causal difference
-        (``grid["turning"]``) where there is no lag or no request."""
-        tau = self.params.drives.steer_lag
-        if cmd.request is not None and tau > 0:
-            return (cmd.request - cmd.artic) / tau
-        return grid["turning"]
+    def _bump_passes(self, target, tau, damping, speed, artic, turning, h: float, start: dict, grid: dict):
+        """On bumps, the path's speed V (m/s, the rear axle's centre) and its rate (m/s^2) with the flanks' fore-aft
+        force (:meth:`_flank_force`) in the drive line's lag of :func:`.pipeline.drives` (its ``target`` speed,
+        time constant ``tau`` s and ``damping`` N s/m on the stage grid, step ``h`` s, from its ``speed``): two
+        fixed-point passes, each on the path (:func:`.steering.path`, the articulation ``artic`` rad and its rate
+        ``turning`` rad/s) of the speed before it. A step interface's stretch starts where the last one's values
+        were (``start["passes"]``: each pass's path, road and speed); ``grid`` keeps them (``passes``) and the
+        first pass's speed (``first_speed``)."""
+        p = self.params
+        passes = start.get("passes") or ({}, {})
+        grid["first_speed"], grid["passes"] = speed.copy(), []  # (``speed`` is the kernel's row, written over)
+        rate = (target - speed) / tau
+        for before in passes:
+            track = path(p, speed, artic, turning, h, before.get("path"))
+            wheels, height = self._flank_force(track, speed, h, before.get("road"))
+            flank = sum(wheels.values())
+            speed = _lag(target + flank / damping, tau, h, before.get("speed", math.nan))
+            rate = (target + flank / damping - speed) / tau
+            grid["passes"].append({"track": track, "height": height, "speed": speed})
+        return speed, rate
 
     def _flank_force(self, track, speed: np.ndarray, h: float, before: dict | None = None) -> tuple[dict, dict]:
         """Fore-aft force (N, forward +) of the bump flanks on each wheel along ``track`` at the path's ``speed``
         (m/s), as the path's passes take it: the tyre's static load times the slope s of its effective road along
         the travel, against the travel (the horizontal part of the resting sphere's normal force), and the drag of
         its axle's drive line (half of its c + b, the open differential's share) on the wheel spinning sqrt(1 + s^2)
-        faster as it rolls along the slope (:meth:`_extended_inputs`); with the effective roads (m) it takes.
+        faster as it rolls along the slope (:func:`.pipeline.inputs`); with the effective roads (m) it takes.
         ``before``: the roads two and one samples before (see :func:`.steering.road`). The ODE takes the rest: the
         dynamic loads, the machine's place off the path (:func:`build_extended_graph`)."""
         height, rate = road(self.profiles, track, h, self.params.tyre_radius, RIGID_CONTACT, before)
@@ -573,228 +482,19 @@ class ExtendedLoader(ReducedLoader):
         return out, height
 
     def _stage_rows(self, u: dict[str, np.ndarray], h: float, grid: dict) -> np.ndarray:
-        """On flat ground the compiled pipeline (:mod:`.pipeline`, one call a stretch), on bumps the numpy one."""
-        if len(self.profiles.x):
-            return super()._stage_rows(u, h, grid)
+        """The compiled pipeline (:mod:`.pipeline`, one call a stretch on flat ground)."""
         if self._pipeline is None:
             self._pipeline = Pipeline(self)
         return self._pipeline.rows(u, h, grid)
 
     def _signals_at(self, t, x, y, grid: dict, ends: np.ndarray, poses: bool = True):
-        """On a stretch of the compiled pipeline its compiled signals (:meth:`.pipeline.Pipeline.signals`)."""
-        if "compiled" in grid:
-            return self._pipeline.signals(t, y, grid, ends, poses)
-        return super()._signals_at(t, x, y, grid, ends, poses)
-
-    def _grid_inputs(self, cmd, link, track, speed, rate, h, grid) -> dict[str, np.ndarray]:
-        return self._extended_inputs(cmd, link, speed, rate, h, grid)
-
-    def _extended_inputs(self, cmd, link, speed, rate, h, grid) -> dict[str, np.ndarray]:
-        """The extended graph's inputs on the grid (step ``h`` s); keeps the smooth centre-of-mass path in
-        ``grid["com"]``."""
-        p, home = self.params, self._home
-        props = self._mass_properties(p, cmd.artic, link, cmd.held)
-        mass, com = props["mass"], props["com"]
-        # the smooth path of the centre of mass in the frame: the payload's release moves it at once, but moves
-        # nothing physically, so its jump is taken out of every rate and every position shift
-        smooth = com.copy()
-        if np.any(~cmd.held):
-            jump = (grid.get("start") or {}).get("release_jump")  # a step interface's stretch after the release
-            if jump is None:
-                at = slice(k := int(np.argmax(~cmd.held)), k + 1)  # the release's sample, the payload still in
-                jump = (self._mass_properties(p, cmd.artic[at], link[:, at], np.ones(1, bool))["com"] - com[at])[0]
-            grid["release_jump"] = jump
-            smooth = np.where(cmd.held[:, None], com, com + jump)
-        grid["com"], grid["jump"] = smooth, com - smooth
-        drift = np.empty(len(smooth))  # the centre of mass's vertical rate in the frame (m/s)
-        backward(np.ascontiguousarray(smooth[:, 2]), h, drift)
-        out = {"scale_mass": np.sqrt(home["mass"] / mass), "scale_jz": np.sqrt(home["jz"] / props["jz"]),
-               "weight": mass * p.gravity, **_principal(props["jx"], props["jxy"], props["jy"], home)}  # fmt: skip
-        zero = np.zeros(len(speed))
-        for axle in LATERAL:
-            out[f"drive_slip_{axle}"] = grid.get("drive_slip", {}).get(axle, zero)
-            out[f"axle_speed_{axle}"] = grid.get("axle_speed", {}).get(axle, speed)
-        c, s = np.cos(cmd.artic), np.sin(cmd.artic)
-        px, py = self.mass_model.pin
-        for w, (ax, ay) in p.anchors.items():
-            if w[0] == "f":  # turned about the hinge
-                ax, ay = px + c * (ax - px) - s * (ay - py), py + s * (ax - px) + c * (ay - py)
-            out[f"lever_x_{w}"], out[f"lever_y_{w}"] = ax - com[:, 0], ay - com[:, 1]
-            out[f"road_rate_{w}"] = rate[w] + drift
-        height = p.com[2] + com[:, 2]  # the centre of mass above the ground (m)
-        # the lateral restraints' levers: the front axle's ground point (x, y from the centre of mass, height
-        # below it) along the front axle; the rear axle's centre and the pivot's height (the ground point then
-        # follows the oscillating axle, TF in the graph)
-        gx = 0.5 * (out["lever_x_fl"] + out["lever_x_fr"])
-        gy = 0.5 * (out["lever_y_fl"] + out["lever_y_fr"])
-        rx, ry = (0.5 * (out[f"lever_{k}_rl"] + out[f"lever_{k}_rr"]) for k in "xy")
-        out["roll_drop_front"] = height - p.tyre_radius["fl"]  # over the front treads' centres (flat ground)
-        out["roll_drop_rear"] = height - p.rear_frame_origin[2]  # over the axle pivot
-        out.update(lat_front_u=-s, lat_front_s=c, lat_front_wx=c * height, lat_front_wy=s * height,
-                   lat_front_wz=s * gy + c * gx, lat_rear_wx=height - p.rear_frame_origin[2], lat_rear_wz=rx,
-                   long_front_u=c, long_front_s=s, long_front_wx=s * height, long_front_wy=-c * height,
-                   long_front_wz=s * gx - c * gy, long_rear_wy=-height, long_rear_wz=-ry)  # fmt: skip
-        # d'Alembert: the planar accelerations of the parts in the path's motion (fore-aft on the surge, lateral on
-        # the sway, their moments about the CoM), the implement's and payload's accelerations in the frame as
-        # moments about the CoM
-        force, roll, pitch, yaw_moment = self._planar_loads(props, cmd, grid, speed, h)
-        out["surge_force"], out["sway_force"] = force[0], force[1]
-        # on each axle's treads, between its fore-aft tyre springs and the ground: what spinning the wheels up
-        # takes from the traction; on bumps, the flanks' inputs, and a wheel rolls along its road's surface: on a
-        # slope s it spins sqrt(1 + s^2) faster for the same speed along the heading, and the axle's drive (through
-        # its open differential: the wheels' mean) sees that
-        bumps = bool(len(self.profiles.x))
-        if bumps:
-            out.update(self._flank_inputs(rate, out, c, s, grid.get("height", {}), h))
-        accel = np.empty(len(speed))
-        for axle in LATERAL:
-            rolling = out[f"axle_speed_{axle}"]
-            if bumps:
-                wheels = [w for w in WHEELS if w[0] == axle[0]]
-                rolling = rolling * sum(np.sqrt(1.0 + out[f"slope_{w}"] ** 2) for w in wheels) / len(wheels)
-                out[f"drive_slip_{axle}"] = out[f"drive_slip_{axle}"] + rolling - out[f"axle_speed_{axle}"]
-            backward(np.ascontiguousarray(rolling, float), h, accel)
-            out[f"tread_force_{axle}"] = -self.mass_model.spin[axle][0] * accel
-        accel = self._implement_accelerations(cmd, link, h)
-        for name, mk in (("implement", p.linkage.boom_mass + p.linkage.bucket_mass), ("payload", props["m_p"])):
-            ax, az = accel[name]
-            d = props[name] - com
-            fx, fy, fz = -mk * c * ax, -mk * s * ax, -mk * az
-            out["surge_force"], out["sway_force"] = out["surge_force"] + fx, out["sway_force"] + fy
-            roll = roll + d[:, 1] * fz - d[:, 2] * fy
-            pitch = pitch + d[:, 2] * fx - d[:, 0] * fz
-            yaw_moment = yaw_moment + d[:, 0] * fy - d[:, 1] * fx
-        out["roll_moment"], out["pitch_moment"], out["yaw_moment"] = roll, pitch, yaw_moment
-        return out
-
-    def _flank_inputs(self, rate: dict, out: dict, c: np.ndarray, s: np.ndarray, heights: dict, h: float) -> dict:
-        """The bump flanks' inputs on the grid (step ``h`` s) for :func:`build_extended_graph`: each wheel's road
-        slope along its axle's heading, ``slope_<w>`` = its effective road's rate ``rate[w]`` (m/s) over the axle's
-        speed along the path (``out["axle_speed_<axle>"]``; zero below 0.05 m/s, where the rate tells no slope),
-        its rate along the heading ``curve_<w>`` (1/m: its causal rate over the axle's speed), and the levers
-        ``fore_<w>_<axis>`` of the chassis' pitch (and, on the front axle turned by alpha, c = cos alpha,
-        s = sin alpha, roll) rates at the tread sphere's centre, its radius plus the road's height ``heights[w]``
-        (m) above the axle's ground point."""
-        p, result, bend = self.params, {}, np.empty(len(c))
-        for w in WHEELS:
-            axle = next(a for a in LATERAL if a[0] == w[0])
-            speed = out[f"axle_speed_{axle}"]
-            moving = np.abs(speed) > 0.05
-            slope = np.divide(rate[w], speed, out=np.zeros(len(c)), where=moving)
-            backward(slope, h, bend)
-            result[f"slope_{w}"] = slope
-            result[f"curve_{w}"] = np.divide(bend, speed, out=np.zeros(len(c)), where=moving)
-            above = p.tyre_radius[w] + heights.get(w, 0.0)
-            if axle == "front":
-                result[f"fore_{w}_wy"], result[f"fore_{w}_wx"] = c * above, -s * above
-            else:
-                result[f"fore_{w}_wy"] = above + 0.0 * c
-        return result
-
-    def _planar_loads(self, props: dict, cmd: Kinematics, grid: dict, speed: np.ndarray, h: float):
-        """The d'Alembert loads of the path's planar motion on the grid (step ``h`` s): the rear axle's centre O
-        moving at ``speed`` (m/s) along the rear frame's heading psi, the front half turned by ``cmd.artic`` (rad,
-        at ``grid["artic_rate"]`` rad/s) about the hinge. A rear-half point at r from O accelerates by a_O + psi''
-        z x r - psi'^2 r, a front-half one at pin + d by a_O + psi'' z x pin - psi'^2 pin + (psi'' + alpha'') z x d
-        - (psi' + alpha')^2 d (rear-frame axes, a_O = (V', V psi')), V' the drive line's lag's rate
-        (``grid["speed_rate"]``, a causal difference without it), alpha'' the steering drive's
-        (:meth:`_artic_accel`) and psi'' the derivative of the path's yaw rate through them. Returns the force (x,
-        y, N) at the centre of mass and the roll, pitch and yaw moments (N m) about it of -m a of every part (and of
-        each part's own yaw inertia), :func:`.loads.planar_loads`."""
-        n, p = len(speed), self.params
-        artic, artic_rate = cmd.artic, np.ascontiguousarray(grid["artic_rate"], float)
-        speed = np.ascontiguousarray(speed, float)
-        along = grid.get("speed_rate")
-        if along is None:
-            along = np.empty(n)
-            backward(speed, h, along)
-        along = np.ascontiguousarray(along, float)
-        artic_accel = self._artic_accel(cmd, artic_rate, grid, h)
-        # the path's yaw rate psi' = N / D as the path takes it (:mod:`.steering`), N = V sin(alpha) - lf alpha',
-        # D = lr cos(alpha) + lf, and its derivative (N' - psi' D') / D from the rates above
-        sin, cos = np.sin(artic), np.cos(artic)
-        across = p.lr * cos + p.lf
-        turn = (speed * sin - p.lf * artic_rate) / across
-        turn_rate = (
-            along * sin + speed * cos * artic_rate - p.lf * artic_accel + turn * p.lr * sin * artic_rate
-        ) / across
-        origin = np.array(p.rear_frame_origin[:2]) - np.array(p.com[:2])  # O from the home centre of mass (m)
-        out = np.empty((5, n))
-        planar_loads(props["rows"], TURNS, props["masses"], artic_rate, turn, turn_rate,
-                     artic_accel, speed, along, origin[0], origin[1], *self.mass_model.pin, out)  # fmt: skip
-        return out[:2], out[2], out[3], out[4]
-
-    def _artic_accel(self, cmd: Kinematics, artic_rate: np.ndarray, grid: dict, h: float) -> np.ndarray:
-        """The articulation's acceleration (rad/s^2) on the grid (step ``h`` s): the steering drive's lag tau pulls
-        its rate alpha' = (r - alpha) / tau toward the request's, alpha'' = (r' - alpha') / tau, r' the request's
-        rate-limited slope into each stage (from the last stretch's request before the first, the start's, or
-        the run's start at rest); a causal difference of ``artic_rate`` where there is no lag or no request."""
-        tau = self.params.drives.steer_lag
-        if cmd.request is None or not tau > 0:
-            accel = np.empty(len(artic_rate))
-            backward(artic_rate, h, accel)
-            return accel
-        start = (grid.get("start") or {}).get("kinematics", Start())
-        slope = np.diff(cmd.request, prepend=start.request) / h
-        return (slope - artic_rate) / tau
-
-    def _implement_accelerations(self, cmd, link, h) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-        """Accelerations (x, z, m/s^2, front frame) of the implement's and payload's points from the cylinder
-        accelerations through the linkage's derivatives (velocity-squared terms neglected, as seed 000's loads)."""
-        n = len(cmd.artic)
-        rate, a_lift, a_tilt = np.empty(n), np.empty(n), np.empty(n)
-        backward(np.ascontiguousarray(cmd.lift_length, float), h, rate)
-        backward(rate, h, a_lift)
-        backward(np.ascontiguousarray(cmd.tilt_length, float), h, rate)
-        backward(rate, h, a_tilt)
-        base = len(POSE)
-        out = {}
-        for name, r in (("payload", base), ("implement", base + 2)):
-            out[name] = (link[r] * a_lift + link[r + 4] * a_tilt, link[r + 1] * a_lift + link[r + 5] * a_tilt)
-        return out
-
-    def _com_shift(self, grid: dict, n: int) -> tuple[np.ndarray, ...]:
-        """The smooth centre-of-mass path's shift from equilibrium (x, y, z, m, rear-frame axes) on the grid, then
-        the release's jump of the centre of mass (x, y, m) that the smooth path leaves out."""
-        com, jump = grid["com"] - self._com_home, grid["jump"]
-        return com[:, 0], com[:, 1], com[:, 2], jump[:, 0], jump[:, 1]
-
-    def _rear_frame(self, x: np.ndarray, artic: np.ndarray, point: tuple[float, float], shift: tuple, hubs: dict):
-        """The rear frame's pose from the wheel centres' heights ``hubs`` (m from equilibrium), not from the chassis
-        states (whose integrals are no pose once the lever arms move: d/dt (y wx) is not y d/dt wx): the vertical
-        displacement from equilibrium (m) of its ``point`` ((x, y) from the centre of mass at alpha = 0, at the
-        axle pivot's height) and its absolute roll and pitch (rad). See :meth:`_hub_pose`."""
-        p, (z0, roll, pitch, _) = self.params, self._hub_pose(artic, hubs)
-        local = np.array([point[0] + p.com[0] - p.rear_frame_origin[0], point[1] + p.com[1] - p.rear_frame_origin[1]])
-        rest = self._hub_rest
-        rise = z0 + tilt_height(roll, pitch, (*local, 0.0)) - rest[0] - tilt_height(*rest[1:3], (*local, 0.0))
-        return rise, roll, pitch
-
-    def _chassis_signals(self, x: np.ndarray, artic: np.ndarray, shift: tuple, hubs: dict) -> dict[str, np.ndarray]:
-        """Rear-frame heave (its centre of mass), roll and pitch, and the axle's roll, from equilibrium, all from
-        the wheel centres' heights (:meth:`_hub_pose`)."""
-        z0, roll, pitch, axle = self._hub_pose(artic, hubs)
-        r0, rest = self._hub_rest, self.mass_model.rear_frame_com
-        heave = z0 + tilt_height(roll, pitch, rest) - r0[0] - tilt_height(r0[1], r0[2], rest)
-        return {"heave": heave, "roll": roll - r0[1], "pitch": pitch - r0[2], "axle_roll": axle - r0[3]}
-
-    def _hub_pose(self, artic: np.ndarray, hubs: dict) -> tuple[np.ndarray, ...]:
-        """The rear frame's pose from the four wheel centres' heights, as the full model's joints make it: the rear
-        frame Ry(pitch) Rx(roll) (yaw aside) stands on the rear axle's pivot (its origin) and, through the vertical
-        articulation hinge, on the front axle (the front wheel centres turned by alpha about the pin); the rear
-        wheel centres sit on the axle, rolled by the axle angle about the frame's x axis through the pivot. Returns
-        the pivot's height (m, above the ground datum), roll, pitch and axle roll (rad), absolute; ``hubs``: each
-        wheel centre's height from equilibrium (m), on the ground R - compression at equilibrium. Three fixed-point
-        passes (the wheel centres' heights from the pivot, zero in the built-in MJCF, enter through cos terms)."""
-        cached = self._hub_cache
-        if cached is not None and cached[0] is artic and cached[1] is hubs:  # the signals' and the poses' call
-            return cached[2]
-        pose = self._solve_hub_pose(artic, hubs)
-        self._hub_cache = (artic, hubs, pose)
-        return pose
+        """The compiled signals of a stretch (:meth:`.pipeline.Pipeline.signals`)."""
+        return self._pipeline.signals(t, y, grid, ends, poses)
 
     def _solve_hub_pose(self, artic: np.ndarray, hubs: dict) -> tuple[np.ndarray, ...]:
-        """:meth:`_hub_pose`, computed (:func:`.pipeline.hub_pose`)."""
+        """The rear frame's pose from the four wheel centres' heights, as the full model's joints make it
+        (:func:`.pipeline.hub_pose`): the pivot's height (m, above the ground datum), roll, pitch and axle roll
+        (rad), absolute; ``hubs``: each wheel centre's height from equilibrium (m)."""
         p, g = self.params, self._hub_geometry
         n = len(artic)
         z = np.empty((len(WHEELS), n))

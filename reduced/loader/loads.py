@@ -161,7 +161,7 @@ def mass_properties(artic, points, turns, masses, inertias, pin_x, pin_y, axle_i
 @njit(cache=True)
 def planar_loads(props, turns, masses, artic_rate, turn, turn_rate, artic_accel, speed, along, origin_x, origin_y,
                  pin_x, pin_y, out) -> None:  # fmt: skip
-    """The d'Alembert loads of the path's planar motion (see ``ExtendedLoader._planar_loads``) in one pass, from
+    """The d'Alembert loads of the path's planar motion (see :func:`.pipeline.inputs`) in one pass, from
     the rows of :func:`mass_properties` ``props``, the parts' ``turns`` and ``masses``, the articulation's rate
     and acceleration, the path's yaw rate and acceleration, its speed and acceleration, the rear axle's centre O and
     the hinge from the home centre of mass. Rows of ``out``: force x, y (N), roll, pitch, yaw moments (N m)."""

@@ -1,14 +1,17 @@
-"""The extended reduced loader's stage-input pipeline on flat ground, compiled: one kernel call a stretch.
+"""The extended reduced loader's stage-input pipeline and signals, compiled: one kernel call a stretch.
 
-:func:`stretch` computes, on a stretch of the RK4 stage grid (step ``h`` s), what
-:meth:`~.model.ReducedLoader._stage_inputs` computes for the extended variant without bumps, in one compiled call:
-the operator law and the drives (:func:`.operator.kinematics`), the loaded linkage (:meth:`.linkage.Linkage.loaded`),
-the path's articulation rate (:meth:`~.model.ReducedLoader._turning`), the drive line's lag on the path
-(:meth:`.extended.ExtendedLoader._travel_speed` without its bump passes), the path (:func:`.steering.path`) and the
-bond graph's inputs (:meth:`.extended.ExtendedLoader._extended_inputs` without the bump flanks), written straight
-into the graph's input rows (a row a stage, the system's input order). Every formula is the numpy pipeline's, in
-its order of operations, so the values agree with it to round-off (the transcendental functions are LLVM's, not
-numpy's); tests/test_loader_step_pipeline.py checks them against it. The numpy pipeline stays the bump path.
+:func:`stretch` computes, on a stretch of the RK4 stage grid (step ``h`` s), the extended variant's bond-graph
+inputs in one compiled call: the operator law and the drives (:func:`.operator.kinematics`), the loaded linkage
+(:meth:`.linkage.Linkage.loaded`), the path's articulation rate (:meth:`~.model.ReducedLoader._turning`), the drive
+line's lag on the path (:func:`drives`), the path (:func:`.steering.path`) and the graph's inputs (:func:`inputs`:
+the pose-dependent mass properties, the planar d'Alembert loads, the treads' and the implement's loads), written
+straight into the graph's input rows (a row a stage, the system's input order). On bumps the same kernels run with
+the bump-only pieces between them: :func:`drives`, the path's passes through the flanks' static force
+(:meth:`.extended.ExtendedLoader._bump_passes`), the path, the effective roads (:func:`.steering.road`), then
+:func:`inputs` with the roads' rates and heights (the flanks' slopes and levers). :func:`span_signals` gives the
+signals and poses of a stretch's samples. tests/test_loader_step_pipeline.py checks every value against the numpy
+pipeline kept there as the independent reference (the values agree to round-off: the transcendental functions are
+LLVM's, not numpy's).
 
 A stretch's cost is then one call's dispatch and its arithmetic, not ~150 numpy calls: what lets the step interface
 prepare a stretch well inside a 1 kHz period (issue 15) and a whole run's inputs cost little beside its loop.
@@ -25,11 +28,13 @@ from numba import njit
 from bondbench.mjcf.loader.names import SIGNALS
 from bondbench.mjcf.loader.operator import _operate, _Step
 from bondbench.mjcf.names import WHEELS, names_of
+from bondbench.mjcf.terrain import terrain_height
 
 from .linkage import POSE, RATES, _loaded
 from .loads import backward, lag, mass_properties, planar_loads
+from .model import RIGID_CONTACT
 from .operator import Kinematics, _follow, _gain, _stroke
-from .steering import Path2D, _integrate
+from .steering import Path2D, _integrate, road
 
 # the kernel's outputs, the extended graph's inputs (each written to its column of the system's input rows)
 OUTPUTS = (
@@ -42,6 +47,10 @@ OUTPUTS = (
     "long_rear_wy", "long_rear_wz", "surge_force", "sway_force", "tread_force_front", "tread_force_rear",
     "roll_moment", "pitch_moment", "yaw_moment",
 )  # fmt: skip
+# then the bump flanks' inputs (a graph on bumps only): each wheel's road slope and its rate along the heading, the
+# levers of the pitch rate (and the front wheels' of the roll rate) at the tread sphere's centre
+FLANKS = (*(f"slope_{w}" for w in WHEELS), *(f"curve_{w}" for w in WHEELS), *(f"fore_{w}_wy" for w in WHEELS),
+          "fore_fl_wx", "fore_fr_wx")  # fmt: skip
 # where a stretch starts (a float array): the articulation request one stage before (rad), the lagged articulation,
 # each piston's extension and its lagged extension at the first stage (rad, m; NaN: the command), the articulation
 # two and one stages before (rad; NaN: none), the path's start x, y (m), yaw (rad), the path speed there (m/s; NaN:
@@ -49,12 +58,17 @@ OUTPUTS = (
 START = ("request", "artic", "lift_extension", "lift", "tilt_extension", "tilt", "artic_earlier", "artic_last",
          "x", "y", "yaw", "speed", "jump_x", "jump_y", "jump_z")  # fmt: skip
 # the stretch's kinematics kept for the signals and the next stretch's start (rows of the kernel's ``kin``)
+# and what :func:`inputs` reads of :func:`drives` (the lag's target, time constant and damping, the commanded speed,
+# the front axle's speed ratios, its slowing by the articulation's rate, the articulation's cosine and sine, the
+# payload's mass held)
 KIN = ("artic", "request", "lift_extension", "tilt_extension", "lift", "tilt", "lift_length", "tilt_length", "turning",
-       "artic_rate", "speed", "speed_rate", "com_x", "com_y", "com_z", "jump_x", "jump_y", "jump_z")  # fmt: skip
-_K = {name: k for k, name in enumerate(KIN)}
+       "artic_rate", "speed", "speed_rate", "com_x", "com_y", "com_z", "jump_x", "jump_y", "jump_z", "target", "tau",
+       "damping", "commanded", "ratio", "ratio_cmd", "slow", "cos", "sin", "payload_mass")  # fmt: skip
+_K = IntEnum("_K", {name: k for k, name in enumerate(KIN)})  # the rows by name, in the kernels too
 SIGNAL_NAMES = tuple(names_of(SIGNALS))
 BODIES = ("rear_frame", *(f"wheel_{w}" for w in WHEELS))  # the poses' bodies, :meth:`~.model.ReducedLoader._poses`
 _LINK = len(POSE) + len(RATES)
+TURNS = np.array([0, 1, 1, 1], np.int64)  # the rigid parts (rear group, front group, implement, payload): front half?
 
 
 class C(IntEnum):
@@ -135,9 +149,11 @@ class Pipeline:
         p, mm, home = m.params, m.mass_model, m._home
         lk, op, drives = p.linkage, p.operator, p.drives
         inputs = m.system.inputs
-        if sorted(inputs) != sorted(OUTPUTS):
+        self.flanks = bool(len(m.profiles.x))
+        if sorted(inputs) != sorted(OUTPUTS + (FLANKS if self.flanks else ())):
             raise ValueError(f"the compiled pipeline's outputs are not the graph's inputs ({sorted(inputs)})")
-        self.columns = np.array([inputs.index(name) for name in OUTPUTS], np.int64)
+        self.columns = np.array([inputs.index(k) if k in inputs else -1 for k in OUTPUTS + FLANKS], np.int64)
+        self.radii = np.array([p.tyre_radius[w] for w in WHEELS], float)
         self.width = len(inputs)
         self.geometry = lk.geometry
         self.anchors = np.array([p.anchors[w] for w in WHEELS], float)
@@ -154,7 +170,7 @@ class Pipeline:
             lift_stiffness=drives.lift_stiffness, tilt_stiffness=drives.tilt_stiffness,
             lift_stop_low=m._lift_stops[0], lift_stop_high=m._lift_stops[1], tilt_stop_low=m._tilt_stops[0],
             tilt_stop_high=m._tilt_stops[1], payload_mass=p.payload_mass, implement_mass=m._implement_mass,
-            gravity=p.gravity, travel_ratio=m.travel_ratio, lr=p.lr, lf=p.lf, half_track=p.track,
+            gravity=p.gravity, lr=p.lr, lf=p.lf, half_track=p.track,
             drive_front=mm.drive_damping["front"], drive_rear=mm.drive_damping["rear"],
             spin_damping_front=mm.spin["front"][1], spin_damping_rear=mm.spin["rear"][1],
             spin_mass_front=mm.spin["front"][0], spin_mass_rear=mm.spin["rear"][0],
@@ -177,7 +193,8 @@ class Pipeline:
             d = self.model.params.drives
             gains = {"steer_gain": _gain(h, d.steer_lag), "lift_gain": _gain(h, d.lift_lag),
                      "tilt_gain": _gain(h, d.tilt_lag)}  # fmt: skip
-            values = {**self._base, **gains}
+            # the travel ratio is known once the equilibrium is (the home inputs, :meth:`home`, move nothing)
+            values = {**self._base, "travel_ratio": getattr(self.model, "travel_ratio", math.nan), **gains}
             self._constants = np.array([values[k.name] for k in C], float)
             self._h = h
         return self._constants
@@ -185,7 +202,7 @@ class Pipeline:
     def rows(self, u: dict[str, np.ndarray], h: float, grid: dict) -> np.ndarray:
         """The graph's input rows (a stage a row, the system's input order) on the stretch of operator inputs ``u``
         (INPUTS arrays, step ``h`` s), from ``grid["start"]`` (see :meth:`~.model.ReducedLoader._stage_inputs`);
-        ``grid`` gets what the numpy pipeline keeps in it (the signals' and the next stretch's)."""
+        ``grid`` gets what that keeps in it (the signals' and the next stretch's)."""
         m = self.model
         start = grid.get("start") or {}
         begin = np.full(len(START), math.nan)
@@ -208,26 +225,57 @@ class Pipeline:
         kin, link, lengths, track = np.empty((len(KIN), n)), np.empty((_LINK, n)), np.empty((2, n)), np.empty((11, n))
         held = np.empty(n, np.bool_)
         props = np.empty((24, n))
-        flags = stretch(steer, speed, lift, tilt, unload, h, self.constants(h), self.geometry, self.anchors,
-                        self.fixed, self.group_masses, self.inertias, begin, self.columns, rows, kin, link, lengths,
-                        track, held, props)  # fmt: skip
+        c = self.constants(h)
+        if not self.flanks:
+            flags = stretch(steer, speed, lift, tilt, unload, h, c, self.geometry, self.anchors, self.fixed,
+                            self.group_masses, self.inertias, self.radii, begin, self.columns, rows, kin, link,
+                            lengths, track, held, props)  # fmt: skip
+            height = dict.fromkeys(WHEELS, np.zeros(n))
+        else:  # on bumps: the path's passes and the effective roads between the kernels
+            flags = drives(steer, speed, lift, tilt, unload, h, c, self.geometry, begin, kin, link, lengths, held)
+            k = _K
+            if flags & 1:
+                kin[k.speed], kin[k.speed_rate] = m._bump_passes(kin[k.target], kin[k.tau], kin[k.damping],
+                                                                 kin[k.speed], kin[k.artic], kin[k.turning], h,
+                                                                 start, grid)  # fmt: skip
+            _integrate(kin[k.speed], kin[k.artic], kin[k.turning], h, m.params.lr, m.params.lf, m.params.track,
+                       begin[8], begin[9], begin[10], track)  # fmt: skip
+            height, rate = road(m.profiles, _path2d(track), h, m.params.tyre_radius, RIGID_CONTACT, start.get("road"))
+            flags |= inputs(h, c, self.anchors, self.fixed, self.group_masses, self.inertias, self.radii, begin,
+                            self.columns, rows, kin, link, held, props, np.array([rate[w] for w in WHEELS]),
+                            np.array([height[w] for w in WHEELS]), True)  # fmt: skip
         k = _K
-        extension, followed = (kin[k["lift_extension"]], kin[k["tilt_extension"]]), (kin[k["lift"]], kin[k["tilt"]])
-        cmd = Kinematics(kin[k["artic"]], kin[k["lift_length"]], kin[k["tilt_length"]], held, kin[k["request"]],
-                         extension, followed)  # fmt: skip
-        zero = np.zeros(n)
-        wheels = {w: (track[3 + 2 * j], track[4 + 2 * j]) for j, w in enumerate(WHEELS)}
-        speeds = kin[k["speed"]]
-        grid.update(cmd=cmd, link=link, lift=lengths[0], tilt=lengths[1], track=Path2D(track[0], track[1], track[2],
-                    wheels), height=dict.fromkeys(WHEELS, zero), speed=speeds, turning=kin[k["turning"]],
-                    artic_rate=kin[k["artic_rate"]], com=kin[k["com_x"] : k["com_z"] + 1].T,
-                    jump=kin[k["jump_x"] : k["jump_z"] + 1].T)  # fmt: skip
+        extension, followed = (kin[k.lift_extension], kin[k.tilt_extension]), (kin[k.lift], kin[k.tilt])
+        cmd = Kinematics(kin[k.artic], kin[k.lift_length], kin[k.tilt_length], held, kin[k.request], extension,
+                         followed)  # fmt: skip
+        grid.update(cmd=cmd, link=link, lift=lengths[0], tilt=lengths[1], track=_path2d(track), height=height,
+                    speed=kin[k.speed], turning=kin[k.turning], artic_rate=kin[k.artic_rate],
+                    com=kin[k.com_x : k.com_z + 1].T, jump=kin[k.jump_x : k.jump_z + 1].T)  # fmt: skip
         grid["compiled"] = (kin, link, lengths, track)  # what :meth:`signals` reads
         if flags & 1:  # the drive line's lag ran (every c > 0)
-            grid["speed_rate"] = kin[k["speed_rate"]]
+            grid["speed_rate"] = kin[k.speed_rate]
         if flags & 2:  # the payload released on the stretch
             grid["release_jump"] = begin[12:15].copy()
         return rows
+
+    def home(self, link: np.ndarray) -> dict[str, float]:
+        """The graph's inputs at rest in the home pose (the loaded linkage's rows ``link`` there, one sample; the
+        payload held, every rate zero, the stage step 1 s)."""
+        kin = np.zeros((len(KIN), 1))
+        k = _K
+        linkage = self.model.params.linkage
+        kin[k.lift_length], kin[k.tilt_length] = linkage.lift_length0, linkage.tilt_length0
+        kin[k.ratio], kin[k.ratio_cmd], kin[k.cos] = 1.0, 1.0, 1.0
+        kin[k.payload_mass] = self.model.params.payload_mass
+        begin = np.full(len(START), math.nan)
+        begin[0] = 0.0
+        rows = np.empty((1, self.width))
+        zero = np.zeros((4, 1))
+        inputs(1.0, self.constants(1.0), self.anchors, self.fixed, self.group_masses, self.inertias, self.radii,
+               begin, self.columns, rows, kin, link, np.ones(1, np.bool_), np.empty((24, 1)), zero, zero,
+               self.flanks)  # fmt: skip
+        names = self.model.system.inputs
+        return {name: float(rows[0, j]) for j, name in enumerate(names)}
 
     def signals(self, t: np.ndarray, y: np.ndarray, grid: dict, ends: np.ndarray, poses: bool):
         """Every signal of SIGNALS (name -> array) and the poses (body -> (n, 7); none unless ``poses``: {}) at the
@@ -239,8 +287,16 @@ class Pipeline:
             self._signal_constants = self._signal_arrays()
         n = len(ends)
         sig, bodies = np.empty((len(SIGNAL_NAMES), n)), np.empty((len(BODIES), n if poses else 0, 7))
-        span_signals(np.ascontiguousarray(t, float), np.ascontiguousarray(ends, np.int64), np.ascontiguousarray(y),
-                     kin[_K["artic"]], track, link, lengths, *self._signal_constants, sig, bodies)  # fmt: skip
+        ends = np.ascontiguousarray(ends, np.int64)
+        m = self.model
+        if self.flanks:  # the terrain under the wheels and their effective roads at the samples
+            ground = np.array([terrain_height(m.bumps, track[3 + 2 * j, ends], track[4 + 2 * j, ends])
+                               for j in range(len(WHEELS))])  # fmt: skip
+            height = np.array([grid["height"][w][ends] for w in WHEELS])
+        else:
+            ground = height = np.zeros((len(WHEELS), n))
+        span_signals(np.ascontiguousarray(t, float), ends, np.ascontiguousarray(y), kin[_K.artic], track, link,
+                     lengths, ground, height, *self._signal_constants, sig, bodies)  # fmt: skip
         return dict(zip(SIGNAL_NAMES, sig, strict=True)), (dict(zip(BODIES, bodies, strict=True)) if poses else {})
 
     def _signal_arrays(self) -> tuple:
@@ -261,6 +317,11 @@ class Pipeline:
         return outputs, np.ascontiguousarray(m.y_eq, float), seat, geometry, np.array(r0, float), frame, wheel_z
 
 
+def _path2d(track: np.ndarray) -> Path2D:
+    """The path of a stretch's ``track`` rows (:func:`.steering._integrate`)."""
+    return Path2D(track[0], track[1], track[2], {w: (track[3 + 2 * j], track[4 + 2 * j]) for j, w in enumerate(WHEELS)})
+
+
 def tilt_height(roll, pitch, point: tuple[float, float, float]):
     """Height (m) of a frame ``point`` (x, y, z from the frame's origin) above the origin once the frame is
     Ry(pitch) Rx(roll) (arrays or numbers; see :func:`span_signals`)."""
@@ -269,16 +330,18 @@ def tilt_height(roll, pitch, point: tuple[float, float, float]):
 
 
 @njit(cache=True)
-def span_signals(t, ends, y, artic, track, link, lengths, outputs, y_eq, seat, geometry, hub_rest, frame, wheel_z,
-                 sig, bodies) -> None:  # fmt: skip
-    """The extended loader's signals on flat ground at the stages ``ends`` of a stretch (:meth:`Pipeline.signals`):
+def span_signals(t, ends, y, artic, track, link, lengths, ground, height, outputs, y_eq, seat, geometry, hub_rest,
+                 frame, wheel_z, sig, bodies) -> None:  # fmt: skip
+    """The extended loader's signals at the stages ``ends`` of a stretch (:meth:`Pipeline.signals`):
     rows of ``sig`` the SIGNALS, of ``bodies`` the BODIES' poses (none if it has no columns), from the sample
     times ``t`` (s), the outputs ``y`` (a row a sample; ``outputs`` the columns of the tyres' deflections, then of
     their forces, WHEELS order; ``y_eq`` at equilibrium), the stretch's articulation, path, linkage rows and loaded
-    cylinder lengths, each tyre's seat (radius less static compression, m), the hub geometry of :func:`hub_pose`
+    cylinder lengths, the terrain's height under each wheel and its effective road's (m, rows WHEELS, a column a
+    sample), each tyre's seat (radius less static compression, m), the hub geometry of :func:`hub_pose`
     and its rest pose ``hub_rest``, ``frame``: the rear frame body's centre of mass (m, from its origin) and its
     tilt at rest (m), the rear frame origin's local point and its tilt at rest, and the origin's height (m), and
-    the wheel centres' heights at qpos0 (m). The formulas are ``ExtendedLoader._state_signals`` and ``_poses``."""
+    the wheel centres' heights at qpos0 (m). The formulas are ``ReducedLoader._state_signals`` and ``_poses`` with
+    the rear frame's pose from the wheel centres' heights (:func:`hub_pose`)."""
     n = ends.shape[0]
     z = np.empty((4, n))
     turned = np.empty(n)
@@ -290,10 +353,12 @@ def span_signals(t, ends, y, artic, track, link, lengths, outputs, y_eq, seat, g
         sig[9, i], sig[10, i], sig[11, i], sig[12, i] = link[2, k], link[3, k], lengths[0, k], lengths[1, k]
         sig[13, i], sig[14, i] = link[4, k], link[5, k]
         for w in range(4):
-            defl = y[i, outputs[w]] - y_eq[outputs[w]] + 0.0 - 0.0  # no terrain, no effective road
+            # the settled hub height above the terrain under the hub less the present one: the hub rides the
+            # effective road less the spring's extra compression
+            defl = y[i, outputs[w]] - y_eq[outputs[w]] + ground[w, i] - height[w, i]
             sig[15 + w, i] = defl
             sig[19 + w, i] = y[i, outputs[4 + w]]
-            z[w, i] = seat[w] + (0.0 - defl)
+            z[w, i] = seat[w] + (ground[w, i] - defl)
     pose = np.empty((4, n))
     hub_pose(turned, z, geometry, pose)
     rx, ry, rz, rest_tilt = frame[0], frame[1], frame[2], frame[3]
@@ -320,22 +385,39 @@ def span_signals(t, ends, y, artic, track, link, lengths, outputs, y_eq, seat, g
         for w in range(4):
             b = bodies[1 + w, i]
             heading = yaw + (artic[k] if w < 2 else 0.0)
-            b[0], b[1], b[2] = track[3 + 2 * w, k], track[4 + 2 * w, k], wheel_z[w] + 0.0 - sig[15 + w, i]
+            b[0], b[1], b[2] = track[3 + 2 * w, k], track[4 + 2 * w, k], wheel_z[w] + ground[w, i] - sig[15 + w, i]
             b[3], b[4], b[5], b[6] = math.cos(0.5 * heading), 0.0, 0.0, math.sin(0.5 * heading)
 
 
 @njit(cache=True, error_model="numpy")
 def stretch(steer, speed_lever, lift_lever, tilt_lever, unload, h, c, geometry, anchors, fixed, group_masses,
-            inertias, begin, columns, rows, kin, link, lengths, track, held, props) -> int:  # fmt: skip
-    """One stretch of the pipeline (see the module's docstring): the levers' arrays (steer rad, speed m/s, lift and
-    tilt -1..1, unload) on stages every ``h`` s, the constants ``c`` (indexed by :class:`C`), the linkage's
-    GEOMETRY record array, the wheel anchors (WHEELS order, x,
-    y from the home centre of mass, m), the rear and front groups' centres (m) and masses (kg), the parts' own
-    inertias, the START values ``begin`` (its release jump filled in when found). Fills ``rows`` (the graph's
-    inputs, OUTPUTS in their ``columns``), ``kin`` (rows KIN), the linkage rows ``link`` (POSE, RATES), the loaded
-    cylinder lengths ``lengths`` (m), the path ``track`` (rows of :func:`.steering._integrate`), ``held`` and the
-    mass properties ``props`` (rows of :func:`.loads.mass_properties`). Returns flags: 1 the drive line's lag ran,
-    2 the payload is released on the stretch."""
+            inertias, radii, begin, columns, rows, kin, link, lengths, track, held, props) -> int:  # fmt: skip
+    """One stretch of the pipeline on flat ground (see the module's docstring): :func:`drives`, the path
+    (:func:`.steering._integrate`) and :func:`inputs` in one call, no road under the wheels. Returns their flags."""
+    flags = drives(steer, speed_lever, lift_lever, tilt_lever, unload, h, c, geometry, begin, kin, link, lengths,
+                   held)  # fmt: skip
+    _integrate(kin[_K.speed], kin[0], kin[_K.turning], h, c[C.lr], c[C.lf], c[C.half_track], begin[8],
+               begin[9], begin[10], track)  # fmt: skip
+    flat = np.zeros((4, steer.shape[0]))
+    return flags | inputs(h, c, anchors, fixed, group_masses, inertias, radii, begin, columns, rows, kin, link, held,
+                          props, flat, flat, False)  # fmt: skip
+
+
+@njit(cache=True, error_model="numpy")
+def drives(steer, speed_lever, lift_lever, tilt_lever, unload, h, c, geometry, begin, kin, link, lengths,
+           held) -> int:  # fmt: skip
+    """The operator law, the drives, the loaded linkage and the drive line's lag on the path of a stretch: the
+    levers' arrays (steer rad, speed m/s, lift and tilt -1..1, unload) on stages every ``h`` s, the constants ``c``
+    (indexed by :class:`C`), the linkage's GEOMETRY record array and the START values ``begin``. Fills the KIN rows
+    of ``kin`` up to the path's speed (m/s) and its rate (m/s^2; the lag's own, or a causal difference without
+    it) and the lag's target (m/s), time constant (s) and damping (N s/m), the linkage rows ``link`` (POSE,
+    RATES), the loaded cylinder lengths ``lengths`` (m) and ``held``. Returns 1 if the lag ran (every damping
+    > 0), else 0. The lag (what :meth:`.extended.ExtendedLoader._bump_passes` continues on bumps): each axle's
+    drive line is a damper c_a at its contacts and its wheels' spin damping a damper b_a to rest; the rear axle's
+    command is V_c, the front one's V_c f(alpha_r) (f = (lr + lf cos) / (lf + lr cos), alpha_r the steering
+    request); on the path the front axle runs at V f(alpha) - e, e = lr lf sin(alpha) alpha' / (lr cos(alpha) +
+    lf), so the machine's mass M (payload while held) and its wheels' spin inertia J follow (M + J) dV/dt =
+    c_r V_c - (c_r + b_r) V + f (c_f V_c f(alpha_r) - (c_f + b_f) (V f - e))."""
     n = steer.shape[0]
     flags = 0
     artic, request = kin[0], kin[1]
@@ -352,9 +434,8 @@ def stretch(steer, speed_lever, lift_lever, tilt_lever, unload, h, c, geometry, 
     kin[3, :] = tilt
     _follow(lift, c[C.lift_gain], begin[3])
     _follow(tilt, c[C.tilt_gain], begin[5])
-    lift_length, tilt_length = kin[6], kin[7]
+    lift_length, tilt_length, m_p = kin[6], kin[7], kin[_K.payload_mass]
     payload = np.empty(n)
-    m_p = np.empty(n)
     for i in range(n):
         lift_length[i] = c[C.lift_length0] + lift[i]
         tilt_length[i] = c[C.tilt_length0] + tilt[i]
@@ -366,13 +447,13 @@ def stretch(steer, speed_lever, lift_lever, tilt_lever, unload, h, c, geometry, 
             *stops, link, lengths)  # fmt: skip
     turning = kin[8]
     backward(artic, h, turning, begin[7], begin[6])
-    # the drive line's lag on the path (extended._travel_speed, flat ground)
+    # the drive line's lag on the path
     artic_rate, speed, speed_rate = kin[9], kin[10], kin[11]
     lagged = c[C.steer_lag] > 0.0
-    commanded, ratio, ratio_cmd, slow, damping = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    commanded, ratio, ratio_cmd, slow = kin[_K.commanded], kin[_K.ratio], kin[_K.ratio_cmd], kin[_K.slow]
+    damping, cos, sin = kin[_K.damping], kin[_K.cos], kin[_K.sin]
     cr, cf, br, bf = c[C.drive_rear], c[C.drive_front], c[C.spin_damping_rear], c[C.spin_damping_front]
     positive = True
-    cos, sin = np.empty(n), np.empty(n)  # of the articulation
     for i in range(n):
         artic_rate[i] = (request[i] - artic[i]) / c[C.steer_lag] if lagged else turning[i]
         cos[i], sin[i] = math.cos(artic[i]), math.sin(artic[i])
@@ -386,7 +467,7 @@ def stretch(steer, speed_lever, lift_lever, tilt_lever, unload, h, c, geometry, 
         positive = positive and damping[i] > 0.0
     if positive:
         flags |= 1
-        target, tau = np.empty(n), np.empty(n)
+        target, tau = kin[_K.target], kin[_K.tau]
         for i in range(n):
             v = commanded[i]
             target[i] = (cr * v + ratio[i] * (cf * v * ratio_cmd[i] + (cf + bf) * slow[i])) / damping[i]
@@ -394,36 +475,65 @@ def stretch(steer, speed_lever, lift_lever, tilt_lever, unload, h, c, geometry, 
         speed[:] = lag(target, tau, h, begin[11])
         for i in range(n):
             speed_rate[i] = (target[i] - speed[i]) / tau[i]
-        along = speed_rate
     else:
         speed[:] = commanded
-        along = np.empty(n)
-        backward(speed, h, along)
-    axle_front, axle_rear = np.empty(n), speed
-    share_r, share_f = cr / (cr + c[C.spin_damping_rear]), cf / (cf + c[C.spin_damping_front])
-    for i in range(n):
-        axle_front[i] = speed[i] * ratio[i] - slow[i]
-    # the path (steering.path)
-    _integrate(speed, artic, turning, h, c[C.lr], c[C.lf], c[C.half_track], begin[8], begin[9], begin[10], track)
-    # the mass properties (extended._mass_properties), the payload's release jump taken out of the smooth path
-    points = np.empty((4, 3, n))
-    masses = np.empty((4, n))
-    for i in range(n):
+        backward(speed, h, speed_rate)
+    return flags
+
+
+@njit(cache=True)
+def parts(link, m_p, front_x, front_y, front_z, implement_mass, fixed, group_masses, points, masses) -> None:
+    """The rigid parts' centres (``points``: parts, xyz, n; m from the home centre of mass, rear-frame axes, the
+    front ones at alpha = 0) and masses (``masses``: parts, n; kg) of :func:`.loads.mass_properties` on a grid: the
+    rear and front groups (``fixed``, ``group_masses``), the implement and the payload (``m_p`` kg held) from the
+    linkage rows ``link`` (POSE) off the front frame's origin (m), the implement's mass (kg)."""
+    for i in range(link.shape[1]):
         for j in range(2):
             points[j, 0, i], points[j, 1, i], points[j, 2, i] = fixed[j, 0], fixed[j, 1], fixed[j, 2]
             masses[j, i] = group_masses[j]
         points[2, 0, i], points[2, 1, i], points[2, 2, i] = (
-            c[C.front_x] + link[6, i],
-            c[C.front_y],
-            c[C.front_z] + link[7, i],
+            front_x + link[6, i],
+            front_y,
+            front_z + link[7, i],
         )
         points[3, 0, i], points[3, 1, i], points[3, 2, i] = (
-            c[C.front_x] + link[4, i],
-            c[C.front_y],
-            c[C.front_z] + link[5, i],
+            front_x + link[4, i],
+            front_y,
+            front_z + link[5, i],
         )
-        masses[2, i], masses[3, i] = c[C.implement_mass], m_p[i]
-    turns = np.array([0, 1, 1, 1], np.int64)
+        masses[2, i], masses[3, i] = implement_mass, m_p[i]
+
+
+@njit(cache=True, error_model="numpy")
+def inputs(h, c, anchors, fixed, group_masses, inertias, radii, begin, columns, rows, kin, link, held, props, rate,
+           heights, flanks) -> int:  # fmt: skip
+    """The bond graph's inputs of a stretch from what :func:`drives` left in ``kin``, ``link`` and ``held``: the
+    mass properties, the planar d'Alembert loads, the treads' forces, the implement's and payload's accelerations
+    and, with ``flanks`` (a graph with the bump flanks' elements), the flanks' inputs from each wheel's effective
+    road's rate ``rate`` (m/s) and height ``heights`` (m; WHEELS rows). ``anchors``: the wheel anchors (WHEELS
+    order, x, y from the home centre of mass, m), ``fixed`` and ``group_masses``: the rear and front groups'
+    centres (m) and masses (kg), ``inertias``: the parts' own, ``radii``: the tyres' (m), ``begin``: the START
+    values (its release jump filled in when found). Fills ``rows`` (the graph's inputs, OUTPUTS then FLANKS in
+    their ``columns``; -1: not in the graph), the centre of mass's rows of ``kin`` and the mass properties
+    ``props`` (rows of :func:`.loads.mass_properties`). Returns 2 if the payload is released on the stretch."""
+    n = held.shape[0]
+    flags = 0
+    artic, request, artic_rate = kin[0], kin[1], kin[9]
+    speed, along = kin[10], kin[11]
+    lift_length, tilt_length, m_p = kin[6], kin[7], kin[_K.payload_mass]
+    commanded, ratio, ratio_cmd, slow = kin[_K.commanded], kin[_K.ratio], kin[_K.ratio_cmd], kin[_K.slow]
+    cos, sin = kin[_K.cos], kin[_K.sin]
+    lagged = c[C.steer_lag] > 0.0
+    cr, cf = c[C.drive_rear], c[C.drive_front]
+    axle_front, axle_rear = np.empty(n), speed
+    share_r, share_f = cr / (cr + c[C.spin_damping_rear]), cf / (cf + c[C.spin_damping_front])
+    for i in range(n):
+        axle_front[i] = speed[i] * ratio[i] - slow[i]
+    # the mass properties (the parts' centres and masses), the payload's release jump taken out of the smooth path
+    points = np.empty((4, 3, n))
+    masses = np.empty((4, n))
+    parts(link, m_p, c[C.front_x], c[C.front_y], c[C.front_z], c[C.implement_mass], fixed, group_masses, points, masses)
+    turns = TURNS
     mass_properties(artic, points, turns, masses, inertias, c[C.pin_x], c[C.pin_y], c[C.axle_inertia], props)
     released = -1
     for i in range(n):
@@ -449,9 +559,11 @@ def stretch(steer, speed_lever, lift_lever, tilt_lever, unload, h, c, geometry, 
             smooth = com if held[i] else com + jmp
             kin[12 + a, i] = smooth
             kin[15 + a, i] = com - smooth
-    drift = np.empty(n)
+    drift = np.empty(n)  # the centre of mass's vertical rate in the frame (m/s)
     backward(kin[14].copy(), h, drift)
-    # the planar d'Alembert loads (extended._planar_loads, _artic_accel)
+    # the planar d'Alembert loads: the path's yaw rate psi' = N / D as the path takes it, N = V sin(alpha) -
+    # lf alpha', D = lr cos(alpha) + lf, and its derivative (N' - psi' D') / D, alpha'' the steering drive's (its
+    # lag pulls alpha' to the request's rate-limited slope into each stage) or a causal difference without a lag
     artic_accel = np.empty(n)
     if lagged:
         before = begin[0]
@@ -474,20 +586,43 @@ def stretch(steer, speed_lever, lift_lever, tilt_lever, unload, h, c, geometry, 
     planar = np.empty((5, n))
     planar_loads(props, turns, masses, artic_rate, turn, turn_rate, artic_accel, speed, along, c[C.axle_x], c[C.axle_y],
                  c[C.pin_x], c[C.pin_y], planar)  # fmt: skip
+    # the bump flanks: each wheel's road slope along its axle's heading, its rate over its axle's speed (zero below
+    # 0.05 m/s, where the rate tells no slope), and that slope's rate along the heading; a wheel rolling along its
+    # road's surface spins sqrt(1 + s^2) faster for the same speed along the heading, its axle's drive (through its
+    # open differential: the wheels' mean) sees that
+    slope, curve = np.zeros((4, n)), np.zeros((4, n))
+    rolling_front, rolling_rear = axle_front, axle_rear
+    if flanks:
+        bend = np.empty(n)
+        for w in range(4):
+            axle = axle_front if w < 2 else axle_rear
+            for i in range(n):
+                slope[w, i] = rate[w, i] / axle[i] if abs(axle[i]) > 0.05 else 0.0
+            backward(slope[w].copy(), h, bend)
+            for i in range(n):
+                curve[w, i] = bend[i] / axle[i] if abs(axle[i]) > 0.05 else 0.0
+        rolling_front, rolling_rear = np.empty(n), np.empty(n)
+        for i in range(n):
+            spin_front = 0.0 + math.sqrt(1.0 + slope[0, i] ** 2) + math.sqrt(1.0 + slope[1, i] ** 2)
+            spin_rear = 0.0 + math.sqrt(1.0 + slope[2, i] ** 2) + math.sqrt(1.0 + slope[3, i] ** 2)
+            rolling_front[i] = axle_front[i] * spin_front / 2
+            rolling_rear[i] = axle_rear[i] * spin_rear / 2
     # the treads' force (spinning the wheels up) and the implement's and payload's accelerations in the frame
     accel_front, accel_rear = np.empty(n), np.empty(n)
-    backward(axle_front, h, accel_front)
-    backward(np.ascontiguousarray(axle_rear), h, accel_rear)
-    rate, a_lift, a_tilt = np.empty(n), np.empty(n), np.empty(n)
-    backward(lift_length, h, rate)
-    backward(rate, h, a_lift)
-    backward(tilt_length, h, rate)
-    backward(rate, h, a_tilt)
+    backward(np.ascontiguousarray(rolling_front), h, accel_front)
+    backward(np.ascontiguousarray(rolling_rear), h, accel_rear)
+    rate_lift, a_lift, a_tilt = np.empty(n), np.empty(n), np.empty(n)
+    backward(lift_length, h, rate_lift)
+    backward(rate_lift, h, a_lift)
+    backward(tilt_length, h, rate_lift)
+    backward(rate_lift, h, a_tilt)
     out = np.empty(len(columns))
     for i in range(n):
         mass, cx, cy, cz = props[0, i], props[1, i], props[2, i], props[3, i]
         pj_x, pj_y, pj_jxy = props[4, i], props[5, i], props[7, i]
-        # the roll-pitch inertia's principal axes (extended._principal)
+        # the roll-pitch inertia [[jx, jxy], [jxy, jy]] on the principal axes: axes 1 and 2 turned by theta (tan 2
+        # theta = 2 jxy / (jx - jy), axis 1 the one nearer roll) with inertias I1, I2, on I elements of the home
+        # pose's jx, jy: chassis (wx, wy) = R(theta) diag(k1, k2) (core.wx, core.wy), k_i = sqrt(I_i home / I_i)
         theta = 0.0 if pj_jxy == 0.0 else 0.5 * math.atan(2.0 * pj_jxy / (pj_x - pj_y))
         ct, st = math.cos(theta), math.sin(theta)
         i1 = ct * ct * pj_x + 2.0 * st * ct * pj_jxy + st * st * pj_y
@@ -503,12 +638,22 @@ def stretch(steer, speed_lever, lift_lever, tilt_lever, unload, h, c, geometry, 
         v = commanded[i]
         out[7], out[8] = axle_front[i] - v * ratio_cmd[i] * share_f, axle_front[i]
         out[9], out[10] = axle_rear[i] - v * 1.0 * share_r, axle_rear[i]
+        if flanks:
+            out[7] = out[7] + rolling_front[i] - axle_front[i]
+            out[9] = out[9] + rolling_rear[i] - axle_rear[i]
         for w in range(4):
             ax, ay = anchors[w, 0], anchors[w, 1]
             if w < 2:  # a front wheel: turned about the hinge
                 ax, ay = (c[C.pin_x] + ca * (ax - c[C.pin_x]) - sa * (ay - c[C.pin_y]),
                           c[C.pin_y] + sa * (ax - c[C.pin_x]) + ca * (ay - c[C.pin_y]))  # fmt: skip
-            out[11 + 3 * w], out[12 + 3 * w], out[13 + 3 * w] = ax - cx, ay - cy, 0.0 + drift[i]
+            out[11 + 3 * w], out[12 + 3 * w], out[13 + 3 * w] = ax - cx, ay - cy, rate[w, i] + drift[i]
+            # the flanks' levers of the pitch (and, on the front axle, roll) rates at the tread sphere's centre
+            above = radii[w] + heights[w, i]
+            out[46 + w], out[50 + w] = slope[w, i], curve[w, i]
+            if w < 2:
+                out[54 + w], out[58 + w] = ca * above, -sa * above
+            else:
+                out[54 + w] = above + 0.0 * ca
         height = c[C.com_height] + cz
         gx, gy = 0.5 * (out[11] + out[14]), 0.5 * (out[12] + out[15])
         rx, ry = 0.5 * (out[17] + out[20]), 0.5 * (out[18] + out[21])
@@ -531,13 +676,14 @@ def stretch(steer, speed_lever, lift_lever, tilt_lever, unload, h, c, geometry, 
             yaw = yaw + dx * fy - dy * fx
         out[39], out[40], out[43], out[44], out[45] = surge, sway, roll, pitch, yaw
         for j in range(columns.shape[0]):
-            rows[i, columns[j]] = out[j]
+            if columns[j] >= 0:
+                rows[i, columns[j]] = out[j]
     return flags
 
 
 @njit(cache=True)
 def hub_pose(artic, z, geometry, out) -> None:  # pragma: no cover - compiled
-    """Per sample, :meth:`.extended.ExtendedLoader._hub_pose`: rows of ``z`` the wheel centres' heights (m;
+    """Per sample, the rear frame's pose from the wheel centres' heights: rows of ``z`` the wheel centres' heights (m;
     WHEELS order), rows of ``geometry`` fl, fr, the pin, rl, rr (x, y, z from the rear frame's origin at qpos0,
     m); rows of ``out`` the pivot's height (m), roll, pitch and axle roll (rad). Three fixed-point passes."""
     px, py = geometry[2, 0], geometry[2, 1]
