@@ -51,16 +51,36 @@ def kinematics(p: LoaderParams, u: dict[str, np.ndarray], h: float, start: Start
     (default: at rest at t = 0)."""
     op, drives, lk = p.operator, p.drives, p.linkage
     cmd = operate(op, u, h, start.request)
-    request = cmd.artic.copy()
-    _follow(cmd.artic, _gain(h, drives.steer_lag), start.artic)
-    lift, tilt = cmd.lift_velocity, cmd.tilt_velocity  # become the extensions, in place
-    _stroke(lift, h, *op.lift_stroke, start.lift_extension)
-    _stroke(tilt, h, *op.tilt_stroke, start.tilt_extension)
-    extension = (lift.copy(), tilt.copy())
-    _follow(lift, _gain(h, drives.lift_lag), start.lift)
-    _follow(tilt, _gain(h, drives.tilt_lag), start.tilt)
-    return Kinematics(cmd.artic, lk.lift_length0 + lift, lk.tilt_length0 + tilt, cmd.held, request, extension,
-                      (lift, tilt))  # fmt: skip
+    lift, tilt = cmd.lift_velocity, cmd.tilt_velocity  # become the lagged extensions, in place
+    n = len(lift)
+    request, extension, lengths = np.empty(n), (np.empty(n), np.empty(n)), (np.empty(n), np.empty(n))
+    gains = (_gain(h, drives.steer_lag), _gain(h, drives.lift_lag), _gain(h, drives.tilt_lag))
+    begin = (start.artic, start.lift_extension, start.lift, start.tilt_extension, start.tilt)
+    follow(cmd.artic, lift, tilt, h, *gains, *op.lift_stroke, *op.tilt_stroke, *begin, lk.lift_length0,
+           lk.tilt_length0, request, *extension, *lengths)  # fmt: skip
+    return Kinematics(cmd.artic, *lengths, cmd.held, request, extension, (lift, tilt))
+
+
+@njit(cache=True)
+def follow(artic, lift, tilt, h, steer_gain, lift_gain, tilt_gain, lift_low, lift_high, tilt_low, tilt_high, artic0,
+           lift_extension0, lift0, tilt_extension0, tilt0, lift_length0, tilt_length0, request, lift_extension,
+           tilt_extension, lift_length, tilt_length) -> None:  # fmt: skip
+    """The drives on the operator law's commands, in place: the articulation request ``artic`` (rad, kept in
+    ``request``) through the steering drive's lag, the piston velocities ``lift``, ``tilt`` (m/s) integrated to
+    their extensions (``lift_extension``, ``tilt_extension``; m from qpos0, within the strokes) and those through
+    the cylinders' drives' lags (per-step ``*_gain``, :func:`_gain`), from the start values (:class:`Start`), and
+    the lagged cylinder lengths ``lift_length``, ``tilt_length`` (m, qpos0 lengths plus the lagged extensions)."""
+    request[:] = artic
+    _follow(artic, steer_gain, artic0)
+    _stroke(lift, h, lift_low, lift_high, lift_extension0)
+    _stroke(tilt, h, tilt_low, tilt_high, tilt_extension0)
+    lift_extension[:] = lift
+    tilt_extension[:] = tilt
+    _follow(lift, lift_gain, lift0)
+    _follow(tilt, tilt_gain, tilt0)
+    for i in range(artic.shape[0]):
+        lift_length[i] = lift_length0 + lift[i]
+        tilt_length[i] = tilt_length0 + tilt[i]
 
 
 def _gain(h: float, tau: float) -> float:

@@ -33,7 +33,7 @@ from bondbench.mjcf.terrain import terrain_height
 from .linkage import POSE, RATES, _loaded
 from .loads import backward, lag, mass_properties, planar_loads
 from .model import RIGID_CONTACT
-from .operator import Kinematics, _follow, _gain, _stroke
+from .operator import Kinematics, _gain, follow
 from .steering import Path2D, _integrate, road
 
 # the kernel's outputs, the extended graph's inputs (each written to its column of the system's input rows)
@@ -426,19 +426,12 @@ def drives(steer, speed_lever, lift_lever, tilt_lever, unload, h, c, geometry, b
     step = _Step(c[C.op_steer_gain], c[C.artic_limit], c[C.steer_rate] * h, begin[0], c[C.lift_speed],
                  c[C.tilt_speed], c[C.k_load], c[C.op_payload_mass], c[C.rated_mass])  # fmt: skip
     _operate(steer, lift_lever, tilt_lever, unload, step, artic, lift, tilt, held)
-    request[:] = artic
-    _follow(artic, c[C.steer_gain], begin[1])
-    _stroke(lift, h, c[C.lift_low], c[C.lift_high], begin[2])
-    _stroke(tilt, h, c[C.tilt_low], c[C.tilt_high], begin[4])
-    kin[2, :] = lift
-    kin[3, :] = tilt
-    _follow(lift, c[C.lift_gain], begin[3])
-    _follow(tilt, c[C.tilt_gain], begin[5])
     lift_length, tilt_length, m_p = kin[6], kin[7], kin[_K.payload_mass]
+    follow(artic, lift, tilt, h, c[C.steer_gain], c[C.lift_gain], c[C.tilt_gain], c[C.lift_low], c[C.lift_high],
+           c[C.tilt_low], c[C.tilt_high], begin[1], begin[2], begin[3], begin[4], begin[5], c[C.lift_length0],
+           c[C.tilt_length0], request, kin[2], kin[3], lift_length, tilt_length)  # fmt: skip
     payload = np.empty(n)
     for i in range(n):
-        lift_length[i] = c[C.lift_length0] + lift[i]
-        tilt_length[i] = c[C.tilt_length0] + tilt[i]
         m_p[i] = c[C.payload_mass] * (1.0 if held[i] else 0.0)
         payload[i] = m_p[i] * c[C.gravity]
     # the loaded linkage (model._linkage) and the path's articulation rate (model._turning)
