@@ -5,8 +5,8 @@ Each :meth:`ReducedLoaderStepper.step` takes its stage inputs from the model's o
 the loads) on a stretch of the RK4 stage grid and advances the compiled bond graph over the stretch's periods at
 once with the batch run's own loop (:meth:`~bondbench.reduced.bondgraph.System.advance`), keeping the state and
 outputs at each period's end: a period taken reads them, and a lever change starts again from the present one
-(what lies beyond is dropped). The signals of a period are the batch path's formulas
-(:meth:`~.model.ReducedLoader._grid_signals` and :meth:`~.model.ReducedLoader._state_signals`) on every period of
+(what lies beyond is dropped). The signals of a period are the batch path's formulas (the model's
+:meth:`~.model.ReducedLoader._signals_at`; the extended variant's compiled, :mod:`.pipeline`) on every period of
 the stretch at once, when first asked for: a held-lever step costs the pipeline's, the run's and the signals' calls
 once per stretch. Lever ``k`` acts on the stages of period ``k``, ``(kP, (k+1)P]``, the first stage of the run on
 lever 0, as in the batch run of the same lever samples.
@@ -17,9 +17,9 @@ stage), so a stretch gives what the batch run (:meth:`~.model.ReducedLoader.simu
 A stretch starts BACK stages before its first period (the recursions of the operator, drives, path, speed lag and
 road search continue from the last stretch's values there, :class:`.operator.Start`, and the rates' differences
 have the stages they reach back to) and ends at its last period's end. A lever change starts a stretch of one
-period; while the levers stay, each new stretch covers twice as many, up to MAX_BLOCK (on flat ground the
-extended variant's pipeline and signals are one compiled call each, :mod:`.pipeline`, so a stretch costs little
-more than its arithmetic), and the values are the same as one stretch a period would give. A real-time loop's
+period; while the levers stay, each new stretch covers twice as many, up to MAX_BLOCK (the extended variant's
+pipeline and signals are compiled, :mod:`.pipeline`, one call each on flat ground, so a stretch costs little more
+than its arithmetic), and the values are the same as one stretch a period would give. A real-time loop's
 :meth:`~ReducedLoaderStepper.prepare` makes the next stretch one tick ahead and runs it in the next, so no tick
 carries both. tests/test_loader_step.py checks the batch
 run's samples to 1e-9 with lever ramps and a payload release.
