@@ -30,11 +30,13 @@ import collections
 import ctypes
 import gc
 import json
+import math
 import os
 import signal
 import sys
 import threading
 import time
+from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
@@ -58,6 +60,8 @@ from .registry import builtin
 SLICE_SECONDS = 1.0  # s of simulated time per slice written to the log (what a killed session loses at most)
 PUBLISH_SECONDS = 0.02  # s of wall time between live-view updates
 SHOW_SECONDS = 0.1  # s of wall time between status lines
+PIECE_SAMPLES = 4  # samples of a slice the recorder writes at a time (about 0.1 ms of the pacing loop's slack)
+WINDOW_MARGIN = 3e-4  # s: the recorder starts no piece later than this before the loop's spin (see Recorder)
 SWITCH_SHARE = 0.02  # the interpreter's switch interval during a session, as a share of the period
 REALTIME_PRIORITY = 10  # SCHED_FIFO priority asked for the pacing thread (1-99; low: above every normal thread)
 SPIN_SECONDS = 3e-4  # s before a tick's start that the loop stops sleeping and spins (see sleep_until)
@@ -170,26 +174,59 @@ def sleep_until(target: float) -> None:
         pass
 
 
+IDLE = False  # what a recorder's piece of work yields when there is nothing left to do
+
+
 class Recorder:
-    """The log writer and live publisher, on a thread of its own so that the pacing loop only queues samples."""
+    """The log writer and live publisher, on a thread of its own that works only in the pacing loop's slack.
+
+    The loop queues samples (:meth:`put`) and, at the end of each tick's work, opens a window up to shortly
+    before the next tick (:meth:`allow`). The thread works in pieces (a sample published, :data:`PIECE_SAMPLES`
+    samples or one pose sample written, a young-generation garbage collection) and looks at the clock before
+    each: it holds the interpreter only while the loop sleeps, so a tick never has to take it back (the
+    interpreter changes hands only between bytecodes, and the thread waiting for it sleeps on a lock whose
+    wake-up the operating system may delay). The log's messages are the ones the whole slices would give, in
+    the same order. Before the clock starts (:meth:`settle`) and once it has stopped (:meth:`close`) the
+    window has no end.
+    """
 
     def __init__(self, log: RunLog | None, live: LiveView | None, model_name: str, model: mujoco.MjModel,
                  world: mujoco.MjModel | None) -> None:  # fmt: skip
         self.log, self.live, self.model_name, self.model, self.world = log, live, model_name, model, world
         self.error: BaseException | None = None
         self._queue: collections.deque[Sample] = collections.deque()
-        self._slice: list[Sample] = []
-        self._scene_written = False
+        self._until = math.inf  # time.perf_counter() s: when the window closes
+        self._go = threading.Event()  # set: a window is open (or the thread is to stop)
+        self._idle = threading.Event()  # set: the queue is written out
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="bondbench-recorder", daemon=True)
         self._thread.start()
 
     def put(self, sample: Sample) -> None:
+        self._idle.clear()
         self._queue.append(sample)
+
+    def allow(self, until: float) -> None:
+        """Let the thread work until ``until`` (``time.perf_counter()`` s), if it has work."""
+        self._until = until
+        if self._queue or not self._idle.is_set():
+            self._go.set()
+
+    def settle(self) -> None:
+        """Wait until what is queued is published (and the log's scene written), the window open meanwhile."""
+        self._until = math.inf
+        self._go.set()
+        while not self._idle.wait(PUBLISH_SECONDS) and self._thread.is_alive():
+            pass
+        self._until = -math.inf
+        if self.error is not None:
+            raise self.error
 
     def close(self) -> None:
         """Write what is queued and stop; re-raises an error the thread met."""
         self._stop.set()
+        self._until = math.inf
+        self._go.set()
         self._thread.join()
         if self.error is not None:
             raise self.error
@@ -197,45 +234,77 @@ class Recorder:
     def _run(self) -> None:
         # just below the pacing thread: holding the interpreter, it must not wait behind other programs
         realtime_priority(REALTIME_PRIORITY - 1)
+        pieces = self._pieces()
         try:
-            while not self._stop.wait(PUBLISH_SECONDS):
-                self._drain(final=False)
-            self._drain(final=True)
+            while True:
+                self._go.wait()
+                self._go.clear()
+                while time.perf_counter() < self._until and next(pieces) is not IDLE:
+                    pass
+        except StopIteration:
+            pass
         except BaseException as err:  # noqa: BLE001 - handed to the loop, which stops the session with it
             self.error = err
 
-    def _drain(self, final: bool) -> None:
-        while self._queue:
+    def _pieces(self) -> Iterator[bool]:
+        """The thread's work, one piece per ``next``: yields after each piece, :data:`IDLE` when the queue is
+        empty; once stopped, writes the last slice and returns."""
+        scene = False
+        slice_: list[Sample] = []
+        while True:
+            if not self._queue:
+                if self._stop.is_set():
+                    break
+                self._idle.set()
+                yield IDLE
+                continue
             sample = self._queue.popleft()
             if self.live is not None:
                 self.live.publish(sample.t, sample.signals, sample.commands)
                 if sample.poses is not None:
                     self.live.publish_poses(sample.t, sample.poses)
-            self._slice.append(sample)
-        if self._slice and (final or self._slice[-1].t - self._slice[0].t >= SLICE_SECONDS):
-            self._write(self._slice)
-            self._slice = []
-            if self.live is not None:
-                self.live.scene_wanted = True  # once a second, for clients that missed it
+            if sample.poses is not None and self.log is not None and not scene:  # once: then only the frames move
+                self.log.start_scene(self.model, self._posed([sample]), world=self.world)
+                scene = True
+            slice_.append(sample)
+            yield True
+            if slice_[-1].t - slice_[0].t >= SLICE_SECONDS:
+                yield from self._write(slice_)
+                slice_ = []
+                gc.collect(0)  # the young objects, in the window (the collector runs no other way meanwhile)
+                yield True
+                if self.live is not None:
+                    self.live.scene_wanted = True  # once a second, for clients that missed it
+        if slice_:
+            yield from self._write(slice_)
 
-    def _write(self, samples: list[Sample]) -> None:
+    def _posed(self, samples: list[Sample]) -> SimResult:
+        """The poses of ``samples`` (those that have them) as a result for the log's ``/tf``."""
+        bodies = samples[0].poses or {}
+        poses = {b: np.array([s.poses[b] for s in samples]) for b in bodies}
+        return SimResult(self.model_name, np.array([s.t for s in samples]), {}, RunStats(0.0, 0, 0, "", 0.0), poses)
+
+    def _write(self, samples: list[Sample]) -> Iterator[bool]:
+        """A slice to the log in pieces: its signals, then its inputs, then its frames; then flushed."""
         if self.log is None:
             return
         stats = RunStats(0.0, 0, 0, "", 0.0)
-        t = np.array([s.t for s in samples])
-        signals = {name: np.array([s.signals[name] for s in samples]) for name in samples[0].signals}
-        self.log.write_signals(SimResult(self.model_name, t, signals, stats))
-        self.log.write_inputs(t, {name: np.array([s.commands[name] for s in samples]) for name in samples[0].commands})
-        posed = [s for s in samples if s.poses is not None]
-        if posed:
-            poses = {b: np.array([s.poses[b] for s in posed]) for b in posed[0].poses}
-            part = SimResult(self.model_name, np.array([s.t for s in posed]), {}, stats, poses)
-            if self._scene_written:  # the scene's entities stand from the first slice on: only the frames move
-                self.log.write_tf(part)
-            else:
-                self.log.write_scene(self.model, part, world=self.world)
-                self._scene_written = True
+        pieces = [samples[i : i + PIECE_SAMPLES] for i in range(0, len(samples), PIECE_SAMPLES)]
+        for part in pieces:
+            t = np.array([s.t for s in part])
+            self.log.write_signals(SimResult(self.model_name, t, {n: np.array([s.signals[n] for s in part])
+                                                                  for n in part[0].signals}, stats))  # fmt: skip
+            yield True
+        for part in pieces:
+            self.log.write_inputs(np.array([s.t for s in part]),
+                                  {n: np.array([s.commands[n] for s in part]) for n in part[0].commands})  # fmt: skip
+            yield True
+        for sample in samples:
+            if sample.poses is not None:
+                self.log.write_tf(self._posed([sample]))
+                yield True
         self.log.flush()  # the slice is in the OS's hands: a killed session keeps it
+        yield True
 
 
 @dataclass
@@ -329,12 +398,15 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
     fewer_timer_slack()
     scheduling = realtime_priority()
     gc.freeze()  # what was built before the clock starts is never traversed again
+    gc.disable()  # and the young objects are collected by the recorder, in its window
     began = time.perf_counter()
-    start = began + period
     k = 0
     try:
         recorder.put(sample(True))
+        recorder.settle()  # the first sample published and the log's scene written before the clock starts
         commands, action = take(commands, action)
+        began = time.perf_counter()
+        start = began + period
         while True:
             target = start + k * period
             sleep_until(target)
@@ -359,6 +431,7 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
             if k % show_every == 0:
                 source.show(stepper.time, commands, f"latency max {1e3 * slowest:.2f} ms")
                 slowest = 0.0
+            recorder.allow(start + k * period - SPIN_SECONDS - WINDOW_MARGIN)  # the slack, up to the next tick
     except KeyboardInterrupt:
         status, error = "aborted", f"interrupted (Ctrl-C) at t = {stepper.time:.3f} s"
     except (BondbenchError, SimulationError) as err:
@@ -367,6 +440,7 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
         previous_sigint = signal.signal(signal.SIGINT, signal.SIG_IGN)  # the log is closed whatever is pressed now
         sys.setswitchinterval(previous_interval)
         normal_priority()
+        gc.enable()
         gc.unfreeze()
         wall = time.perf_counter() - began
         try:

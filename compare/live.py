@@ -37,6 +37,7 @@ from .mcaplog import (
 
 HOST = "127.0.0.1"  # the live view is served on this machine only
 PORT = 8765  # Foxglove's default WebSocket port
+_STAMP_NS = 987_654_321_123_456_789  # a time no session reaches: where the scene's text takes the present time
 
 
 class LiveError(BondbenchError):
@@ -53,6 +54,11 @@ def _sample_channel(context: foxglove.Context, topic: str, name: str, text: str)
     """A channel of CDR samples with the log's ros2msg schema ``text``, and its fields."""
     schema = foxglove.Schema(name=name, encoding="ros2msg", data=text.encode())
     return foxglove.Channel(topic, schema=schema, message_encoding="cdr", context=context), schema_fields(text) or []
+
+
+def _stamp(t_ns: int) -> str:
+    """A Foxglove time as :func:`json.dumps` writes it in the scene's text."""
+    return json.dumps(messages.stamp(t_ns))
 
 
 class _Listener(ServerListener):
@@ -104,7 +110,10 @@ class LiveView:
         self._tf = _channel(self.context, TF_TOPIC, messages.FRAME_TRANSFORMS_SCHEMA)
         self._scene = _channel(self.context, SCENE_TOPIC, messages.SCENE_UPDATE_SCHEMA)
         self._metrics = _channel(self.context, METRICS_TOPIC, METRICS_SCHEMA)
-        self._entities = lambda t_ns: scene_entities(model, machine, model_name, frames, t_ns, 0.0, world)
+        # the scene's text, built once, split where its time goes: sent in a few microseconds, not milliseconds
+        text = json.dumps(messages.scene_update(scene_entities(model, machine, model_name, frames, _STAMP_NS, 0.0,
+                                                               world)))  # fmt: skip
+        self._scene_parts = text.split(_stamp(_STAMP_NS))
         self._frames = [(frame, model.body(body).name) for frame, body in frames]
 
     @property
@@ -129,10 +138,14 @@ class LiveView:
             return
         if self.scene_wanted:
             self.scene_wanted = False
-            self._scene.log(json.dumps(messages.scene_update(self._entities(t_ns))).encode(), log_time=t_ns)
+            self._scene.log(self.scene_text(t_ns), log_time=t_ns)
         transforms = [messages.frame_transform(t_ns, WORLD_FRAME, frame, poses[body][:3], poses[body][3:])
                       for frame, body in self._frames]  # fmt: skip
         self._tf.log(json.dumps({"transforms": transforms}).encode(), log_time=t_ns)
+
+    def scene_text(self, t_ns: int) -> bytes:
+        """The ``/scene`` message at ``t_ns`` (ns): the JSON of the scene's entities stamped with that time."""
+        return _stamp(t_ns).join(self._scene_parts).encode()
 
     def publish_metrics(self, metrics: dict, t: float) -> None:
         """The session's metrics (as written to the log's ``/metrics``)."""
