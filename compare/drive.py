@@ -174,7 +174,7 @@ def sleep_until(target: float) -> None:
         pass
 
 
-IDLE = False  # what a recorder's piece of work yields when there is nothing left to do
+IDLE = ""  # what the recorder's work yields when there is nothing left to do (else the piece's name)
 
 
 class Recorder:
@@ -239,16 +239,16 @@ class Recorder:
             while True:
                 self._go.wait()
                 self._go.clear()
-                while time.perf_counter() < self._until and next(pieces) is not IDLE:
+                while time.perf_counter() < self._until and next(pieces):  # a piece done, not IDLE
                     pass
         except StopIteration:
             pass
         except BaseException as err:  # noqa: BLE001 - handed to the loop, which stops the session with it
             self.error = err
 
-    def _pieces(self) -> Iterator[bool]:
-        """The thread's work, one piece per ``next``: yields after each piece, :data:`IDLE` when the queue is
-        empty; once stopped, writes the last slice and returns."""
+    def _pieces(self) -> Iterator[str]:
+        """The thread's work, one piece per ``next``: yields each piece's name after it, :data:`IDLE` when the
+        queue is empty; once stopped, writes the last slice and returns."""
         scene = False
         slice_: list[Sample] = []
         while True:
@@ -267,12 +267,10 @@ class Recorder:
                 self.log.start_scene(self.model, self._posed([sample]), world=self.world)
                 scene = True
             slice_.append(sample)
-            yield True
+            yield "sample"
             if slice_[-1].t - slice_[0].t >= SLICE_SECONDS:
                 yield from self._write(slice_)
                 slice_ = []
-                gc.collect(0)  # the young objects, in the window (the collector runs no other way meanwhile)
-                yield True
                 if self.live is not None:
                     self.live.scene_wanted = True  # once a second, for clients that missed it
         if slice_:
@@ -284,7 +282,7 @@ class Recorder:
         poses = {b: np.array([s.poses[b] for s in samples]) for b in bodies}
         return SimResult(self.model_name, np.array([s.t for s in samples]), {}, RunStats(0.0, 0, 0, "", 0.0), poses)
 
-    def _write(self, samples: list[Sample]) -> Iterator[bool]:
+    def _write(self, samples: list[Sample]) -> Iterator[str]:
         """A slice to the log in pieces: its signals, then its inputs, then its frames; then flushed."""
         if self.log is None:
             return
@@ -294,17 +292,17 @@ class Recorder:
             t = np.array([s.t for s in part])
             self.log.write_signals(SimResult(self.model_name, t, {n: np.array([s.signals[n] for s in part])
                                                                   for n in part[0].signals}, stats))  # fmt: skip
-            yield True
+            yield "signals"
         for part in pieces:
             self.log.write_inputs(np.array([s.t for s in part]),
                                   {n: np.array([s.commands[n] for s in part]) for n in part[0].commands})  # fmt: skip
-            yield True
+            yield "inputs"
         for sample in samples:
             if sample.poses is not None:
                 self.log.write_tf(self._posed([sample]))
-                yield True
+                yield "tf"
         self.log.flush()  # the slice is in the OS's hands: a killed session keeps it
-        yield True
+        yield "flush"
 
 
 @dataclass
@@ -398,7 +396,7 @@ def run(session: Session, source: Source, source_name: str, out: Path | None, li
     fewer_timer_slack()
     scheduling = realtime_priority()
     gc.freeze()  # what was built before the clock starts is never traversed again
-    gc.disable()  # and the young objects are collected by the recorder, in its window
+    gc.disable()  # nor are the ones made meanwhile: a session makes no cyclic garbage (measured), refcounts free it
     began = time.perf_counter()
     k = 0
     try:
