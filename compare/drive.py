@@ -5,22 +5,25 @@ as it goes (:mod:`.mcaplog`: ``/<model>/signals``, ``/inputs`` = the held comman
 
 Pacing: tick k starts at t0 + k P (P the stepper's period); the loop sleeps until shortly before then and spins
 the rest (:func:`sleep_until`) and steps once; then, in its slack, every sample, it reads the signals (the
-machine's default sample rate) and poses (:data:`TF_RATE_HZ`) and hands them to the recorder thread, which writes
-the log in slices of :data:`SLICE_SECONDS` and publishes the live view every :data:`PUBLISH_SECONDS`; and it reads
-the input for the next tick (at the simulated time that tick starts from) and has the stepper make ready what
-that step needs (``prepare``, where the stepper has it: the reduced loader's stretch of stage inputs after a
-lever change). A tick's step latency is the time from its start to the end of its step (the model's state at
-the tick's end is ready); its work latency adds the slack's work: work that ran past the next tick's start would
-make that tick start late, and so count in its step latency. A tick
-whose work ends after its deadline (one period after its start) is an overrun; the next tick then starts at
-once and the schedule moves with it: simulated time falls behind the wall clock by the overrun (``behind_s`` in
-the metrics) instead of the ticks after it running back to back to catch up.
+machine's default sample rate) and poses (:data:`TF_RATE_HZ`) and queues them for the recorder thread, which
+publishes the live view and writes the log in slices of :data:`SLICE_SECONDS`; and it reads the input for the
+next tick (at the simulated time that tick starts from) and has the stepper make ready what that step needs
+(``prepare``, where the stepper has it: the reduced loader's stretch of stage inputs after a lever change).
+Then it opens the recorder's window up to shortly before the next tick (:class:`Recorder`): the recorder works
+only while the loop sleeps, so a tick never waits for the interpreter. A tick's step latency is the time from
+its start to the end of its step (the model's state at the tick's end is ready); its work latency adds the
+slack's work: work that ran past the next tick's start would make that tick start late, and so count in its step
+latency. A tick whose work ends after its deadline (one period after its start) is an overrun; the next tick then
+starts at once and the schedule moves with it: simulated time falls behind the wall clock by the overrun
+(``behind_s`` in the metrics) instead of the ticks after it running back to back to catch up.
 
 The loop asks the operating system for a real-time priority for its own thread (Linux SCHED_FIFO, where the
-user may) and one just below it for the recorder thread (which holds the interpreter while it writes: it must not
-wait behind other programs then), freezes the objects made before the clock starts out of the
-garbage collector's way, and hands the interpreter to the recorder thread in slices of at most
-:data:`SWITCH_SHARE` of a period. What it got is in the metrics (``drive.scheduling``).
+user may) and one just below it for the recorder thread (in its window it must not wait behind other
+programs), keeps the garbage collector out of the session (the objects made before the clock starts frozen, no
+collection while it runs: a session makes no cyclic garbage) and sets the interpreter's switch interval to
+:data:`SWITCH_SHARE` of a period. What it got is in the metrics (``drive.scheduling``). What is left of the
+latency is the operating system's: a tick that wakes late while no thread of ours holds the interpreter
+(``wake`` in the metrics) was woken late by the system, as any other program's real-time thread was.
 """
 
 from __future__ import annotations
@@ -205,6 +208,11 @@ class Recorder:
     def put(self, sample: Sample) -> None:
         self._idle.clear()
         self._queue.append(sample)
+
+    @property
+    def pending(self) -> int:
+        """Samples queued and not yet taken up."""
+        return len(self._queue)
 
     def allow(self, until: float) -> None:
         """Let the thread work until ``until`` (``time.perf_counter()`` s), if it has work."""

@@ -17,14 +17,17 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from mcap.reader import make_reader
 from websockets.sync.client import connect
 
-from bondbench.compare import drive
+from bondbench.compare import drive, foxglove
 from bondbench.compare.cli import main
 from bondbench.compare.drive_input import DriveInputError, Script
 from bondbench.compare.inspect import read_log
-from bondbench.compare.mcaplog import schema_fields
+from bondbench.compare.mcaplog import RunLog, scene_entities, schema_fields
 from bondbench.compare.registry import get
+from bondbench.mjcf.files import compile_file
+from bondbench.mjcf.results import RunStats, SimResult
 
 MACHINE = "loader"
 SUBPROTOCOL = "foxglove.sdk.v1"  # the Foxglove SDK's WebSocket protocol
@@ -358,3 +361,81 @@ def test_keyboard_session_in_a_terminal(tmp_path):
     last = {name: values[-1] for name, values in log.table("/inputs").items()}
     assert last["speed"] == pytest.approx(2 * _control("speed").step)
     assert last["steer"] == pytest.approx(_control("steer").step) and last["lift_lever"] == 0
+
+
+def _recorder_samples(model, n: int) -> list[drive.Sample]:
+    """``n`` samples 10 ms apart of made-up signals and commands, every other one with poses of three bodies."""
+    machine, spec = get(MACHINE), _spec()
+    bodies = [model.body(i).name for i in range(1, 4)]
+    samples = []
+    for i in range(n):
+        t = 0.01 * i
+        signals = {name: np.sin(t + j) for j, name in enumerate(machine.signal_names) if name != "t"}
+        commands = {c.name: 0.001 * i * (j + 1) for j, c in enumerate(spec.controls)}
+        poses = {b: np.array([t, j, 0.5, 1.0, 0.0, 0.0, 0.0]) for j, b in enumerate(bodies)} if i % 2 == 0 else None
+        samples.append(drive.Sample(t, signals, commands, poses))
+    return samples
+
+
+def _messages(path: Path) -> dict[str, list[tuple[int, bytes]]]:
+    """Each topic's messages (log time, data) in the file's order."""
+    out: dict[str, list[tuple[int, bytes]]] = {}
+    with open(path, "rb") as f:
+        for _, channel, message in make_reader(f).iter_messages(log_time_order=False):
+            out.setdefault(channel.topic, []).append((message.log_time, bytes(message.data)))
+    return out
+
+
+def test_recorder_writes_in_its_window_the_messages_of_whole_slices(tmp_path):
+    """The recorder thread takes up nothing while its window is shut, everything once it is open; writing in
+    pieces gives, topic by topic, the messages a whole-run write of the same samples gives (the log format)."""
+    machine = get(MACHINE)
+    model = compile_file(machine.model_file(None))
+    samples = _recorder_samples(model, 250)  # 2.5 s: three slices, the last one cut short
+    controls = {c.name: c.description for c in _spec().controls}
+    meta = {"drive": {"model": "reduced"}}
+
+    log = RunLog(tmp_path / "pieces.mcap", MACHINE, machine.signals, controls, meta)
+    recorder = drive.Recorder(log, None, "reduced", model, None)
+    recorder.put(samples[0])
+    recorder.settle()  # before the clock: the first sample and the scene
+    assert recorder.pending == 0
+    for sample in samples[1:]:
+        recorder.put(sample)
+    recorder.allow(time.perf_counter() - 1.0)  # a window that has already closed
+    time.sleep(0.05)
+    assert recorder.pending == len(samples) - 1  # nothing taken up outside a window
+    recorder.allow(time.perf_counter() + 60.0)
+    recorder.close()
+    log.close()
+
+    reference = RunLog(tmp_path / "whole.mcap", MACHINE, machine.signals, controls, meta)
+    stats = RunStats(0.0, 0, 0, "", 0.0)
+    t = np.array([s.t for s in samples])
+    signals = {name: np.array([s.signals[name] for s in samples]) for name in samples[0].signals}
+    reference.write_signals(SimResult("reduced", t, signals, stats))
+    reference.write_inputs(t, {name: np.array([s.commands[name] for s in samples]) for name in samples[0].commands})
+    posed = [s for s in samples if s.poses is not None]
+    poses = {b: np.array([s.poses[b] for s in posed]) for b in posed[0].poses}
+    reference.write_scene(model, SimResult("reduced", np.array([s.t for s in posed]), {}, stats, poses))
+    reference.close()
+
+    got, want = _messages(tmp_path / "pieces.mcap"), _messages(tmp_path / "whole.mcap")
+    assert set(got) == set(want) == {"/reduced/signals", "/inputs", "/scene", "/tf"}
+    for topic in want:
+        assert got[topic] == want[topic], topic
+    assert len(got["/reduced/signals"]) == 250 and len(got["/tf"]) == 125 and len(got["/scene"]) == 1
+
+
+def test_live_scene_text_is_the_scene_built_at_that_time():
+    """The live view's /scene message, built once and stamped per send, is byte for byte the scene's JSON built
+    afresh at the time it is sent."""
+    session = drive.prepare(get(MACHINE), "reduced")
+    view = drive.live_view(session, 0)
+    try:
+        frames = [(f"reduced/{b}", session.model.body(b).id) for b in session.bodies]
+        for t_ns in (0, 1, 999_999_999, 1_000_000_000, 61_234_567_890):
+            fresh = scene_entities(session.model, MACHINE, "reduced", frames, t_ns, 0.0, session.world)
+            assert view.scene_text(t_ns) == json.dumps(foxglove.scene_update(fresh)).encode()
+    finally:
+        view.close()
