@@ -84,8 +84,10 @@ def bench(args: argparse.Namespace) -> int:
                 verdict = "on target" if latency.on_target else f"OFF target (p99 < {100 * BUDGET:.0f}%, no overrun)"
                 print(f"{name} {model} at {1 / latency.period:g} Hz: {latency.text()} - {verdict}", flush=True)
                 print(f"  of which waking up late: median {1e3 * wake['median']:.3f} ms, p99 {1e3 * wake['p99']:.3f} "
-                      f"ms, max {1e3 * wake['max']:.3f} ms; {outcome.metrics['drive']['behind_s']:.2f} s behind the "
-                      "wall clock at the end", flush=True)  # fmt: skip
+                      f"ms, max {1e3 * wake['max']:.3f} ms; {wake['overruns']} of the overruns woke more than a period "
+                      f"late (the system's wake-up: the recorder stops short of each tick); "
+                      f"{outcome.metrics['drive']['behind_s']:.2f} s behind the wall clock at the end",
+                      flush=True)  # fmt: skip
                 print(f"  with the sample read out after the step: p99 {1e3 * work['p99']:.3f} ms, max "
                       f"{1e3 * work['max']:.3f} ms; scheduling: {outcome.metrics['drive']['scheduling']}",
                       flush=True)  # fmt: skip
