@@ -61,7 +61,6 @@ from .provenance import versions
 from .registry import builtin
 
 SLICE_SECONDS = 1.0  # s of simulated time per slice written to the log (what a killed session loses at most)
-PUBLISH_SECONDS = 0.02  # s of wall time between live-view updates
 SHOW_SECONDS = 0.1  # s of wall time between status lines
 PIECE_SAMPLES = 4  # samples of a slice the recorder writes at a time (about 0.1 ms of the pacing loop's slack)
 WINDOW_MARGIN = 3e-4  # s: the recorder starts no piece later than this before the loop's spin (see Recorder)
@@ -185,12 +184,11 @@ class Recorder:
 
     The loop queues samples (:meth:`put`) and, at the end of each tick's work, opens a window up to shortly
     before the next tick (:meth:`allow`). The thread works in pieces (a sample published, :data:`PIECE_SAMPLES`
-    samples or one pose sample written, a young-generation garbage collection) and looks at the clock before
-    each: it holds the interpreter only while the loop sleeps, so a tick never has to take it back (the
-    interpreter changes hands only between bytecodes, and the thread waiting for it sleeps on a lock whose
-    wake-up the operating system may delay). The log's messages are the ones the whole slices would give, in
-    the same order. Before the clock starts (:meth:`settle`) and once it has stopped (:meth:`close`) the
-    window has no end.
+    samples or one pose sample written) and looks at the clock before each: it holds the interpreter only while
+    the loop sleeps, so a tick never has to take it back (the interpreter changes hands only between bytecodes,
+    and the thread waiting for it sleeps on a lock whose wake-up the operating system may delay). Each channel of
+    the log gets the messages whole slices would give, in the same order. Before the clock starts
+    (:meth:`settle`) and once it has stopped (:meth:`close`) the window has no end.
     """
 
     def __init__(self, log: RunLog | None, live: LiveView | None, model_name: str, model: mujoco.MjModel,
@@ -224,7 +222,7 @@ class Recorder:
         """Wait until what is queued is published (and the log's scene written), the window open meanwhile."""
         self._until = math.inf
         self._go.set()
-        while not self._idle.wait(PUBLISH_SECONDS) and self._thread.is_alive():
+        while not self._idle.wait(0.05) and self._thread.is_alive():  # s: then a look whether the thread died
             pass
         self._until = -math.inf
         if self.error is not None:
