@@ -1,5 +1,5 @@
 """The ``bondbench`` console script: :func:`.cli.main`, with MuJoCo's OpenGL left unloaded by every command that
-draws nothing through it (loading it costs a start-up 50-70 ms; measured with ``farm-bench``, README "What it finds")."""
+draws nothing through it (loading it costs a start-up 50-70 ms, measured with ``farm-bench``)."""
 
 from __future__ import annotations
 
