@@ -6,8 +6,6 @@ cache in a new process."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from dataclasses import replace
 
 import mujoco
@@ -150,14 +148,5 @@ def test_the_contact_views_follow_mujocos_list():
         capi.contacts(mujoco.MjData(loader.model))
 
 
-def test_the_kernel_loads_from_the_disk_cache_in_a_new_process():
-    scenario = replace(builtin()["loader_raise_unload"], duration=0.05)
-    runs.simulate(scenario, "fullbody", None, None, poses=False)  # compiles (and caches) it here if not yet
-    code = ("from dataclasses import replace\nfrom bondbench.compare.registry import builtin\n"
-            "from bondbench.compare.loader import runs\nfrom bondbench.fullbody.loader import loop\n"
-            "s = replace(builtin()['loader_raise_unload'], duration=0.05)\n"
-            "runs.simulate(s, 'fullbody', None, None, poses=False)\n"
-            "print(sum(sum(f.stats.cache_hits.values()) for f in (loop.run, loop.sample)),"
-            " sum(sum(f.stats.cache_misses.values()) for f in (loop.run, loop.sample)))")  # fmt: skip
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
-    assert out == ["2", "0"]
+def test_the_kernel_loads_from_the_disk_cache_in_a_new_process(kernel_cache):
+    assert kernel_cache("loader", "loader_raise_unload", ("run", "sample")) == (2, 0)

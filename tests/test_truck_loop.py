@@ -5,8 +5,6 @@ the disk cache in a new process; a MuJoCo library it was not written for is refu
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from dataclasses import replace
 
 import mujoco
@@ -118,16 +116,8 @@ def test_the_law_is_the_contracts_pid_with_its_first_derivative_zero():
     assert law(False, 7.0, 1.0, 1.0, 1e-3, 0.5, state) == 3.5 and state == [0.0, 0.0, 0.0]  # P keeps no state
 
 
-def test_the_kernel_loads_from_the_disk_cache_in_a_new_process():
-    scenario = replace(builtin()["truck_rig_60kmh_paper"], duration=0.05)
-    runs.simulate(scenario, "fullbody", None, None, poses=False)  # compiles (and caches) it here if not yet
-    code = ("from dataclasses import replace\nfrom bondbench.compare.registry import builtin\n"
-            "from bondbench.compare.truck import runs\nfrom bondbench.fullbody.truck import loop\n"
-            "s = replace(builtin()['truck_rig_60kmh_paper'], duration=0.05)\n"
-            "runs.simulate(s, 'fullbody', None, None, poses=False)\n"
-            "print(sum(loop.run.stats.cache_hits.values()), sum(loop.run.stats.cache_misses.values()))")  # fmt: skip
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.split()
-    assert out == ["1", "0"]
+def test_the_kernel_loads_from_the_disk_cache_in_a_new_process(kernel_cache):
+    assert kernel_cache("truck", "truck_rig_60kmh_paper", ("run",)) == (1, 0)
 
 
 def test_a_mujoco_library_of_another_version_is_refused_in_one_line(monkeypatch):
