@@ -60,6 +60,7 @@ from .mcaplog import RunLog
 from .provenance import versions
 from .registry import builtin
 
+_NO_STATS = RunStats(0.0, 0, 0, "", 0.0)  # the run statistics of a slice of samples written to the log (none)
 SLICE_SECONDS = 1.0  # s of simulated time per slice written to the log (what a killed session loses at most)
 SHOW_SECONDS = 0.1  # s of wall time between status lines
 PIECE_SAMPLES = 4  # samples of a slice the recorder writes at a time (about 0.1 ms of the pacing loop's slack)
@@ -286,18 +287,17 @@ class Recorder:
         """The poses of ``samples`` (those that have them) as a result for the log's ``/tf``."""
         bodies = samples[0].poses or {}
         poses = {b: np.array([s.poses[b] for s in samples]) for b in bodies}
-        return SimResult(self.model_name, np.array([s.t for s in samples]), {}, RunStats(0.0, 0, 0, "", 0.0), poses)
+        return SimResult(self.model_name, np.array([s.t for s in samples]), {}, _NO_STATS, poses)
 
     def _write(self, samples: list[Sample]) -> Iterator[str]:
         """A slice to the log in pieces: its signals, then its inputs, then its frames; then flushed."""
         if self.log is None:
             return
-        stats = RunStats(0.0, 0, 0, "", 0.0)
         pieces = [samples[i : i + PIECE_SAMPLES] for i in range(0, len(samples), PIECE_SAMPLES)]
         for part in pieces:
             t = np.array([s.t for s in part])
             self.log.write_signals(SimResult(self.model_name, t, {n: np.array([s.signals[n] for s in part])
-                                                                  for n in part[0].signals}, stats))  # fmt: skip
+                                                                  for n in part[0].signals}, _NO_STATS))  # fmt: skip
             yield "signals"
         for part in pieces:
             self.log.write_inputs(np.array([s.t for s in part]),

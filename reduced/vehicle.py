@@ -160,13 +160,20 @@ def _rows(values: np.ndarray) -> np.ndarray:
 
 @njit(cache=True)
 def _stage_rates(road, rate, h, out):  # pragma: no cover - compiled
-    """Rates at the step ends as given, at the midpoints (6 (z1 - z0) / h - r0 - r1) / 4: one row a road."""
+    """Rates at the step ends as given, at the midpoints :func:`_midpoint_rate`: one row a road."""
     for i in range(road.shape[0]):
         n = road.shape[1]
         for k in range(n):
             out[i, 2 * k] = rate[i, k]
         for k in range(n - 1):
-            out[i, 2 * k + 1] = (6.0 * (road[i, k + 1] - road[i, k]) / h - rate[i, k] - rate[i, k + 1]) / 4.0
+            out[i, 2 * k + 1] = _midpoint_rate(road[i, k], road[i, k + 1], rate[i, k], rate[i, k + 1], h)
+
+
+@njit(cache=True)
+def _midpoint_rate(z0, z1, r0, r1, h):  # pragma: no cover - compiled
+    """The midpoint rate (m/s) of a step of ``h`` s from road heights z0, z1 (m) and rates r0, r1 (m/s) at its ends
+    whose Simpson quadrature (RK4's) gives exactly z1 - z0."""
+    return (6.0 * (z1 - z0) / h - r0 - r1) / 4.0
 
 
 # --- roads as data ---------------------------------------------------------------------------------------------
@@ -372,7 +379,7 @@ def _track_window(t, grid, kinds, params, knots, coefs, first, last, cols, nu): 
                 z1, r1, hint, out1 = _track_at(kind, speed, shift, height, length, knots, coefs, a, b, hint, t[2 * k])
                 out = out or out1
                 u[2 * k - start, col] = r1
-                u[2 * k - 1 - start, col] = (6.0 * (z1 - z0) / h - r0 - r1) / 4.0
+                u[2 * k - 1 - start, col] = _midpoint_rate(z0, z1, r0, r1, h)
                 z0, r0 = z1, r1
         if out:
             return start, u, j
@@ -432,12 +439,13 @@ def _track_at(kind, speed, shift, height, length, knots, coefs, a, b, hint, tt):
     while i < b - 2 and s >= knots[i + 1]:
         i += 1
     x = s - knots[i]
-    # PPoly's power series, lowest power first, and its first derivative's (prefactors 1, 2, 3)
-    z = coefs[3, i] * 1.0
-    z = z + coefs[2, i] * x * 1.0
-    z = z + coefs[1, i] * (x * x) * 1.0
-    z = z + coefs[0, i] * (x * x * x) * 1.0
-    d = coefs[2, i] * 1.0 * 1.0
+    # PPoly's power series, lowest power first, and its first derivative's (prefactors 2 and 3; its factors of 1
+    # are exact and left out)
+    z = coefs[3, i]
+    z = z + coefs[2, i] * x
+    z = z + coefs[1, i] * (x * x)
+    z = z + coefs[0, i] * (x * x * x)
+    d = coefs[2, i]
     d = d + coefs[1, i] * x * 2.0
     d = d + coefs[0, i] * (x * x) * 3.0
     return z, speed * d, i, False

@@ -88,9 +88,9 @@ def test_road_rates_off_a_stage_grid_are_the_rates_as_given(t):
 def test_a_runs_static_parts_are_made_once_and_stage_times_are_read_only(run):
     truck, _ = run
     system, ctrl = truck.system, truck.controller("paper")
-    plan = system._plan(0.6, DT, 500.0, ctrl)
-    assert system._plan(0.6, DT, 500.0, ctrl) is plan
-    assert system._plan(0.6, DT, 500.0, None) is not plan  # another controller, another plan
+    plan = system.plan(0.6, DT, 500.0, ctrl)
+    assert system.plan(0.6, DT, 500.0, ctrl) is plan
+    assert system.plan(0.6, DT, 500.0, None) is not plan  # another controller, another plan
     assert not plan.stage_t.flags.writeable
     np.testing.assert_array_equal(plan.stage_t, np.arange(2 * 1200 + 1) * (0.5 * DT))
     with pytest.raises(ValueError, match="read-only"):

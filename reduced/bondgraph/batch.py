@@ -238,11 +238,7 @@ def simulate_batch(
         if i in errors:
             out.append(errors[i])
         elif STATUS[i] >= 0:
-            j = int(np.flatnonzero(~np.isfinite(BAD[i]))[0])
-            out.append(SimulationError(
-                f"{s.name}: state '{s.state_names[j]}' became {BAD[i, j]} at t = {STATUS[i] * dt:.6g} s "
-                f"(RK4 step {STATUS[i]}, dt = {dt:g} s)"
-            ))  # fmt: skip
+            out.append(s._diverged(BAD[i], int(STATUS[i]), dt))
         else:
             out.append(Trajectory(t, XS[i], YS[i], US[i], wall, nsteps, 4 * nsteps, dt, s.state_names, s.outputs,
                                   s.inputs, DXS[i]))  # fmt: skip

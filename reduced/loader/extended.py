@@ -400,8 +400,13 @@ class ExtendedLoader(ReducedLoader):
         com = np.array(params.com)
         geometry = {w: (ax + com[0] - origin[0], ay + com[1] - origin[1], params.wheel_z[w] - origin[2])
                     for w, (ax, ay) in params.anchors.items()}  # fmt: skip
-        geometry["pin"] = (self.mass_model.pin[0] + com[0] - origin[0], self.mass_model.pin[1] + com[1] - origin[1])
-        self._hub_geometry = geometry
+        geometry["pin"] = (
+            self.mass_model.pin[0] + com[0] - origin[0],
+            self.mass_model.pin[1] + com[1] - origin[1],
+            0.0,
+        )
+        # the rows of :func:`.pipeline.hub_pose`'s geometry: fl, fr, the pin, rl, rr
+        self._hub_geometry = np.array([geometry[k] for k in ("fl", "fr", "pin", "rl", "rr")], float)
         self._pipeline: Pipeline | None = None  # the compiled stage-input pipeline, once used
         super().__init__(params, bumps)
         self._pipeline = None
@@ -495,14 +500,13 @@ class ExtendedLoader(ReducedLoader):
         """The rear frame's pose from the four wheel centres' heights, as the full model's joints make it
         (:func:`.pipeline.hub_pose`): the pivot's height (m, above the ground datum), roll, pitch and axle roll
         (rad), absolute; ``hubs``: each wheel centre's height from equilibrium (m)."""
-        p, g = self.params, self._hub_geometry
+        p = self.params
         n = len(artic)
         z = np.empty((len(WHEELS), n))
         for k, w in enumerate(WHEELS):
             z[k] = p.tyre_radius[w] - self.compression[w] + np.broadcast_to(hubs[w], (n,))
-        geometry = np.array([[*g["fl"]], [*g["fr"]], [*g["pin"], 0.0], [*g["rl"]], [*g["rr"]]], float)
         out = np.empty((4, n))
-        hub_pose(np.ascontiguousarray(artic, float), z, geometry, out)
+        hub_pose(np.ascontiguousarray(artic, float), z, self._hub_geometry, out)
         return out[0], out[1], out[2], out[3]
 
     def anchors(self, alpha: float) -> dict[str, tuple[float, float]]:

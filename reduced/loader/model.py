@@ -24,7 +24,6 @@ from bondbench.mjcf.loader.names import INPUTS, SIGNALS
 from bondbench.mjcf.names import WHEELS, Inputs, evaluate_inputs, names_of
 from bondbench.mjcf.results import RunStats, SimResult, Sink
 from bondbench.mjcf.terrain import Bump, terrain_height
-from bondbench.mjcf.timing import steps_per
 
 from ..bondgraph import System
 from .envelope import Profiles
@@ -173,28 +172,19 @@ class ReducedLoader:
                 f"reduced loader: duration and sample_rate must be > 0 (got {duration}, {sample_rate})"
             )
         dt = self.step_for(1.0 / sample_rate)
-        sample_every = steps_per(1.0 / sample_rate, dt, "reduced loader: sample period 1/sample_rate")
-        n_samples = int(round(duration * sample_rate))
-        nsteps = n_samples * sample_every
-        stage_t = np.arange(2 * nsteps + 1) * (0.5 * dt)
-        stage_t.flags.writeable = False  # handed to the caller's input function
+        plan = self.system.plan(duration, dt, sample_rate)  # the grid (its stage times read-only)
         grid: dict[str, object] = {}
-        rows = self._stage_rows(evaluate_inputs(inputs, stage_t, INPUTS, "reduced loader"), 0.5 * dt, grid)
-        if not np.isfinite(rows.sum()):  # one pass; the search only when something is not finite
-            bad = ~np.isfinite(rows)
-            if bad.any():
-                row, col = np.argwhere(bad)[0]
-                raise BondbenchError(f"{self.system.name}: input '{self.system.inputs[col]}' is not finite at "
-                                     f"t = {stage_t[row]:.6g} s")  # fmt: skip
+        rows = self._stage_rows(evaluate_inputs(inputs, plan.stage_t, INPUTS, "reduced loader"), 0.5 * dt, grid)
+        self.system.check_inputs(rows, plan.stage_t)
         self.system.check_timestep(dt, self.x_eq, rows[0])
         begin = time.perf_counter()
-        x, y, error = self.system.advance(self.x_eq.copy(), rows, dt, nsteps, sample_every)
+        x, y, error = self.system.advance(self.x_eq.copy(), rows, dt, plan.nsteps, plan.sample_every)
         wall = time.perf_counter() - begin
         if error is not None:
             raise error
-        t = np.arange(n_samples + 1) / sample_rate
-        signals, bodies = self._signals_at(t, x, y, grid, np.arange(len(t)) * (2 * sample_every), poses)
-        stats = RunStats(wall, nsteps, 4 * nsteps, "rk4", dt)
+        t = plan.t.copy()
+        signals, bodies = self._signals_at(t, x, y, grid, np.arange(len(t)) * (2 * plan.sample_every), poses)
+        stats = RunStats(wall, plan.nsteps, 4 * plan.nsteps, "rk4", dt)
         result = SimResult("reduced", t, signals, stats, bodies)
         if sink is not None:
             sink(result)

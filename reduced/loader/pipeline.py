@@ -182,8 +182,7 @@ class Pipeline:
             lift_speed=op.lift_speed, tilt_speed=op.tilt_speed, k_load=op.k_load, op_payload_mass=op.payload_mass,
             rated_mass=op.payload_rated_mass, origin_x=p.rear_frame_origin[0], origin_y=p.rear_frame_origin[1],
             origin_z=p.rear_frame_origin[2],
-            axle_x=float(np.array(p.rear_frame_origin[:2])[0] - np.array(p.com[:2])[0]),
-            axle_y=float(np.array(p.rear_frame_origin[:2])[1] - np.array(p.com[:2])[1]),
+            axle_x=p.rear_frame_origin[0] - p.com[0], axle_y=p.rear_frame_origin[1] - p.com[1],
         )  # fmt: skip
         self._base = {k: float(v) for k, v in base.items()}
 
@@ -305,8 +304,6 @@ class Pipeline:
         p, out = m.params, m._out
         outputs = np.array([out[f"tyre_{w}.{k}"] for k in ("defl", "force") for w in WHEELS], np.int64)
         seat = np.array([p.tyre_radius[w] - m.compression[w] for w in WHEELS])
-        g = m._hub_geometry
-        geometry = np.array([[*g["fl"]], [*g["fr"]], [*g["pin"], 0.0], [*g["rl"]], [*g["rr"]]], float)
         r0, rest = m._hub_rest, m.mass_model.rear_frame_com
         ox, oy, oz = p.rear_frame_origin
         point = (ox - p.com[0], oy - p.com[1])
@@ -314,7 +311,7 @@ class Pipeline:
         at_rest = (float(tilt_height(r0[1], r0[2], rest)), float(tilt_height(r0[1], r0[2], local)))
         frame = np.array([*rest, at_rest[0], *local, at_rest[1], oz])
         wheel_z = np.array([p.wheel_z[w] for w in WHEELS])
-        return outputs, np.ascontiguousarray(m.y_eq, float), seat, geometry, np.array(r0, float), frame, wheel_z
+        return outputs, np.ascontiguousarray(m.y_eq, float), seat, m._hub_geometry, np.array(r0, float), frame, wheel_z
 
 
 def _path2d(track: np.ndarray) -> Path2D:
@@ -540,7 +537,7 @@ def inputs(h, c, anchors, fixed, group_masses, inertias, radii, begin, columns, 
             k = released
             one_points = np.ascontiguousarray(points[:, :, k : k + 1])
             one_masses = np.ascontiguousarray(masses[:, k : k + 1])
-            one_masses[3, 0] = c[C.payload_mass] * 1.0
+            one_masses[3, 0] = c[C.payload_mass]
             one = np.empty((24, 1))
             mass_properties(artic[k : k + 1].copy(), one_points, turns, one_masses, inertias, c[C.pin_x], c[C.pin_y],
                             c[C.axle_inertia], one)  # fmt: skip
@@ -596,8 +593,8 @@ def inputs(h, c, anchors, fixed, group_masses, inertias, radii, begin, columns, 
                 curve[w, i] = bend[i] / axle[i] if abs(axle[i]) > 0.05 else 0.0
         rolling_front, rolling_rear = np.empty(n), np.empty(n)
         for i in range(n):
-            spin_front = 0.0 + math.sqrt(1.0 + slope[0, i] ** 2) + math.sqrt(1.0 + slope[1, i] ** 2)
-            spin_rear = 0.0 + math.sqrt(1.0 + slope[2, i] ** 2) + math.sqrt(1.0 + slope[3, i] ** 2)
+            spin_front = math.sqrt(1.0 + slope[0, i] ** 2) + math.sqrt(1.0 + slope[1, i] ** 2)
+            spin_rear = math.sqrt(1.0 + slope[2, i] ** 2) + math.sqrt(1.0 + slope[3, i] ** 2)
             rolling_front[i] = axle_front[i] * spin_front / 2
             rolling_rear[i] = axle_rear[i] * spin_rear / 2
     # the treads' force (spinning the wheels up) and the implement's and payload's accelerations in the frame
@@ -630,7 +627,7 @@ def inputs(h, c, anchors, fixed, group_masses, inertias, radii, begin, columns, 
         out[3], out[4], out[5], out[6] = ct * k1, -st * k2, st * k1, ct * k2
         v = commanded[i]
         out[7], out[8] = axle_front[i] - v * ratio_cmd[i] * share_f, axle_front[i]
-        out[9], out[10] = axle_rear[i] - v * 1.0 * share_r, axle_rear[i]
+        out[9], out[10] = axle_rear[i] - v * share_r, axle_rear[i]
         if flanks:
             out[7] = out[7] + rolling_front[i] - axle_front[i]
             out[9] = out[9] + rolling_rear[i] - axle_rear[i]
@@ -646,7 +643,7 @@ def inputs(h, c, anchors, fixed, group_masses, inertias, radii, begin, columns, 
             if w < 2:
                 out[54 + w], out[58 + w] = ca * above, -sa * above
             else:
-                out[54 + w] = above + 0.0 * ca
+                out[54 + w] = above
         height = c[C.com_height] + cz
         gx, gy = 0.5 * (out[11] + out[14]), 0.5 * (out[12] + out[15])
         rx, ry = 0.5 * (out[17] + out[20]), 0.5 * (out[18] + out[21])
